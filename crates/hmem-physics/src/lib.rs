@@ -1,0 +1,30 @@
+//! Physics of a hard-magnetic elastomer membrane (Qu, Chen & Wang, *Materials* 2024, 17, 4732).
+//!
+//! Everything here is per unit reference volume and divided by the total shear modulus G
+//! (notes `model.md` §2–§3). The crate knows nothing of solvers or file formats: it gives the
+//! energy density `W(λ1, λ2, φ; ξ)` as a sum of terms, each with its first and second
+//! derivatives, and the evolution law of the Maxwell branches (notes §5).
+//!
+//! Terms:
+//! - [`spring`]: the neo-Hookean spring of modulus `ga`;
+//! - [`branch`]: Maxwell branches (spring in series with a dashpot), internal variables ξ1, ξ2;
+//! - [`magnet`]: the magnetic energy, one of three named models.
+//!
+//! [`Membrane`] sums them. It is generic over the magnet term so that a scene with no field
+//! compiles to code with no magnetic arithmetic in it.
+
+pub mod branch;
+pub mod derivs;
+pub mod error;
+pub mod magnet;
+pub mod membrane;
+pub mod spring;
+pub mod stretch;
+
+pub use branch::MaxwellBranch;
+pub use derivs::EnergyDerivs;
+pub use error::PhysicsError;
+pub use magnet::{MagnetModel, MagnetTerm, NoField, Qu2024, Yan2023, Zhao2019};
+pub use membrane::{Material, Membrane};
+pub use spring::Spring;
+pub use stretch::Stretch;

@@ -1,0 +1,251 @@
+//! The membrane's energy density: spring + Maxwell branches + magnet (notes §3).
+
+use crate::branch::MaxwellBranch;
+use crate::derivs::EnergyDerivs;
+use crate::error::PhysicsError;
+use crate::magnet::MagnetTerm;
+use crate::spring::Spring;
+use crate::stretch::Stretch;
+
+/// The viscoelastic material: a spring of modulus `ga = 1 − Σ gb` in parallel with
+/// Maxwell branches (notes §3; the paper uses one branch with gb = 1/2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    spring: Spring,
+    branches: Vec<MaxwellBranch>,
+}
+
+impl Material {
+    /// A hyperelastic neo-Hookean material of modulus 1 (no internal variables).
+    pub fn hyperelastic() -> Self {
+        Self {
+            spring: Spring { modulus: 1.0 },
+            branches: Vec::new(),
+        }
+    }
+
+    /// A material with the given branches; the spring keeps the rest of the modulus.
+    pub fn with_branches(branches: Vec<MaxwellBranch>) -> Result<Self, PhysicsError> {
+        let mut sum = 0.0;
+        for (index, b) in branches.iter().enumerate() {
+            if !(0.0..=1.0).contains(&b.fraction) {
+                return Err(PhysicsError::Fraction {
+                    index,
+                    value: b.fraction,
+                });
+            }
+            if !(b.relaxation_time > 0.0 && b.relaxation_time.is_finite()) {
+                return Err(PhysicsError::RelaxationTime {
+                    index,
+                    value: b.relaxation_time,
+                });
+            }
+            sum += b.fraction;
+        }
+        if sum > 1.0 + 1e-12 {
+            return Err(PhysicsError::FractionSum { sum });
+        }
+        Ok(Self {
+            spring: Spring {
+                modulus: (1.0 - sum).max(0.0),
+            },
+            branches,
+        })
+    }
+
+    /// The equilibrium (long-time) modulus `ga`.
+    pub fn spring_modulus(&self) -> f64 {
+        self.spring.modulus
+    }
+
+    pub fn branches(&self) -> &[MaxwellBranch] {
+        &self.branches
+    }
+
+    /// Number of internal variables per material point: (ξ1, ξ2) per branch.
+    pub fn n_internal(&self) -> usize {
+        2 * self.branches.len()
+    }
+
+    /// The relaxed material: only the spring remains (the state as t → ∞).
+    pub fn relaxed(&self) -> Self {
+        Self {
+            spring: self.spring,
+            branches: Vec::new(),
+        }
+    }
+}
+
+/// Energy density `W(λ1, λ2, φ; ξ)` of the membrane with magnet term `M`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Membrane<M: MagnetTerm> {
+    pub material: Material,
+    pub magnet: M,
+}
+
+impl<M: MagnetTerm> Membrane<M> {
+    pub fn new(material: Material, magnet: M) -> Self {
+        Self { material, magnet }
+    }
+
+    /// `W` and its derivatives; `xi` holds (ξ1, ξ2) of each branch in order (empty for a
+    /// hyperelastic material).
+    #[inline]
+    pub fn energy(&self, s: &Stretch, xi: &[f64]) -> EnergyDerivs {
+        let mut d = self.material.spring.energy(s);
+        for (b, x) in self.material.branches.iter().zip(xi.chunks_exact(2)) {
+            d += b.energy(s, x[0], x[1]);
+        }
+        self.magnet.add_to(s, &mut d);
+        d
+    }
+
+    /// `dξ/dt` of every branch at one material point (notes §5), written into `rate`.
+    pub fn internal_rate(&self, s: &Stretch, xi: &[f64], rate: &mut [f64]) {
+        for ((b, x), r) in self
+            .material
+            .branches
+            .iter()
+            .zip(xi.chunks_exact(2))
+            .zip(rate.chunks_exact_mut(2))
+        {
+            let v = b.rate(s, x[0], x[1]);
+            r[0] = v[0];
+            r[1] = v[1];
+        }
+    }
+
+    /// Total dissipation rate of all branches at one material point.
+    pub fn dissipation_rate(&self, s: &Stretch, xi: &[f64]) -> f64 {
+        self.material
+            .branches
+            .iter()
+            .zip(xi.chunks_exact(2))
+            .map(|(b, x)| b.dissipation_rate(s, x[0], x[1]))
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::magnet::{NoField, Qu2024, Yan2023, Zhao2019};
+
+    /// Central-difference check of every first and second derivative of `W`.
+    fn check_derivatives<M: MagnetTerm>(m: &Membrane<M>, s: Stretch, xi: &[f64]) {
+        let h = 1e-5;
+        let e = |l1: f64, l2: f64, phi: f64| m.energy(&Stretch::new(l1, l2, phi), xi);
+        let d = e(s.l1, s.l2, s.phi);
+        let fd = |f: &dyn Fn(f64, f64, f64) -> f64, i: usize| {
+            let mut p = [s.l1, s.l2, s.phi];
+            let mut q = p;
+            p[i] += h;
+            q[i] -= h;
+            (f(p[0], p[1], p[2]) - f(q[0], q[1], q[2])) / (2.0 * h)
+        };
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-7 * (1.0 + b.abs()),
+                "{what}: analytic {a}, finite difference {b} at {s:?}, {M:?}",
+                M = m.magnet
+            );
+        };
+        close(d.d1, fd(&|a, b, c| e(a, b, c).w, 0), "dW/dλ1");
+        close(d.d2, fd(&|a, b, c| e(a, b, c).w, 1), "dW/dλ2");
+        close(d.dphi, fd(&|a, b, c| e(a, b, c).w, 2), "dW/dφ");
+        close(d.d11, fd(&|a, b, c| e(a, b, c).d1, 0), "d²W/dλ1²");
+        close(d.d12, fd(&|a, b, c| e(a, b, c).d1, 1), "d²W/dλ1dλ2");
+        close(d.d12, fd(&|a, b, c| e(a, b, c).d2, 0), "d²W/dλ2dλ1");
+        close(d.d22, fd(&|a, b, c| e(a, b, c).d2, 1), "d²W/dλ2²");
+        close(d.d1phi, fd(&|a, b, c| e(a, b, c).d1, 2), "d²W/dλ1dφ");
+        close(d.d1phi, fd(&|a, b, c| e(a, b, c).dphi, 0), "d²W/dφdλ1");
+        close(d.d2phi, fd(&|a, b, c| e(a, b, c).d2, 2), "d²W/dλ2dφ");
+        close(d.d2phi, fd(&|a, b, c| e(a, b, c).dphi, 1), "d²W/dφdλ2");
+        close(d.dphiphi, fd(&|a, b, c| e(a, b, c).dphi, 2), "d²W/dφ²");
+    }
+
+    fn viscous() -> Material {
+        Material::with_branches(vec![
+            MaxwellBranch {
+                fraction: 0.3,
+                relaxation_time: 1.0,
+            },
+            MaxwellBranch {
+                fraction: 0.2,
+                relaxation_time: 5.0,
+            },
+        ])
+        .unwrap()
+    }
+
+    const POINTS: [(f64, f64, f64); 4] = [
+        (1.0, 1.0, 0.0),
+        (1.7, 1.2, -0.6),
+        (0.8, 2.3, -2.1),
+        (2.9, 1.1, 0.4),
+    ];
+
+    #[test]
+    fn derivatives_match_finite_differences_for_every_term() {
+        let xi = [1.1, 0.9, 1.3, 1.05];
+        for (l1, l2, phi) in POINTS {
+            let s = Stretch::new(l1, l2, phi);
+            check_derivatives(&Membrane::new(Material::hyperelastic(), NoField), s, &[]);
+            check_derivatives(&Membrane::new(viscous(), NoField), s, &xi);
+            for c in [-0.7, 0.3] {
+                check_derivatives(&Membrane::new(viscous(), Qu2024 { kappa: c }), s, &xi);
+                check_derivatives(&Membrane::new(viscous(), Zhao2019 { m: c }), s, &xi);
+                check_derivatives(&Membrane::new(viscous(), Yan2023 { m: c }), s, &xi);
+            }
+        }
+    }
+
+    #[test]
+    fn unit_internal_variables_give_modulus_one() {
+        let m = Membrane::new(viscous(), NoField);
+        let h = Membrane::new(Material::hyperelastic(), NoField);
+        for (l1, l2, phi) in POINTS {
+            let s = Stretch::new(l1, l2, phi);
+            let a = m.energy(&s, &[1.0; 4]);
+            let b = h.energy(&s, &[]);
+            assert!((a.w - b.w).abs() < 1e-13 && (a.d1 - b.d1).abs() < 1e-13);
+            assert!((a.d22 - b.d22).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn zero_coupling_is_the_plain_membrane() {
+        let plain = Membrane::new(viscous(), NoField);
+        let xi = [1.1, 0.9, 1.3, 1.05];
+        for (l1, l2, phi) in POINTS {
+            let s = Stretch::new(l1, l2, phi);
+            let p = plain.energy(&s, &xi);
+            assert_eq!(
+                Membrane::new(viscous(), Qu2024 { kappa: 0.0 }).energy(&s, &xi),
+                EnergyDerivs { w: p.w, ..p }
+            );
+            assert_eq!(Membrane::new(viscous(), Zhao2019 { m: 0.0 }).energy(&s, &xi).d1, p.d1);
+            assert_eq!(Membrane::new(viscous(), Yan2023 { m: 0.0 }).energy(&s, &xi), p);
+        }
+    }
+
+    #[test]
+    fn invalid_branches_are_rejected() {
+        let b = |fraction, relaxation_time| MaxwellBranch {
+            fraction,
+            relaxation_time,
+        };
+        assert!(matches!(
+            Material::with_branches(vec![b(0.6, 1.0), b(0.6, 1.0)]),
+            Err(PhysicsError::FractionSum { .. })
+        ));
+        assert!(matches!(
+            Material::with_branches(vec![b(0.5, -1.0)]),
+            Err(PhysicsError::RelaxationTime { index: 0, .. })
+        ));
+        assert!(matches!(
+            Material::with_branches(vec![b(f64::NAN, 1.0)]),
+            Err(PhysicsError::Fraction { .. })
+        ));
+    }
+}

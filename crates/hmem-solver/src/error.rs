@@ -1,0 +1,44 @@
+//! Errors of the equilibrium and creep solvers.
+
+use thiserror::Error;
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SolverError {
+    #[error(
+        "pressure {pressure} is above the limit pressure {limit_pressure} of the branch: \
+         no equilibrium exists under load control (trace the curve with `hmem curve`)"
+    )]
+    AboveLimitPressure { pressure: f64, limit_pressure: f64 },
+    #[error("tolerance must be in (0, 0.1], got {0}")]
+    Tolerance(f64),
+    #[error("pre-stretch must be >= 1 and finite, got {0}")]
+    Prestretch(f64),
+    #[error("pole stretch must exceed the pre-stretch {prestretch} and be finite, got {pole_stretch}")]
+    PoleStretch { pole_stretch: f64, prestretch: f64 },
+    #[error("{0} must be finite")]
+    NotFinite(&'static str),
+    #[error(
+        "no equilibrium with pole stretch {pole_stretch} found: the pressure needed is not \
+         bracketed below {tried}"
+    )]
+    NoPressure { pole_stretch: f64, tried: f64 },
+    #[error(
+        "the equilibrium curve has no limit point for pole stretch up to {max_pole_stretch} \
+         (P keeps rising; the field may stiffen the membrane)"
+    )]
+    NoLimitPoint { max_pole_stretch: f64 },
+    #[error(
+        "shooting from the pole failed at R = {at_radius:.6} (pole stretch {pole_stretch}, \
+         pressure {pressure}): the state left the tensile domain"
+    )]
+    Shot {
+        pole_stretch: f64,
+        pressure: f64,
+        at_radius: f64,
+    },
+    #[error("root finding for {what} did not converge in {evaluations} shots")]
+    NoConvergence {
+        what: &'static str,
+        evaluations: usize,
+    },
+}

@@ -1,0 +1,20 @@
+//! Axisymmetric equilibrium of a hard-magnetic elastomer membrane by shooting from the pole
+//! (notes `model.md` §4), limit points, and creep histories.
+
+pub mod error;
+pub mod field;
+pub mod inversion;
+pub mod meridian;
+pub mod problem;
+pub mod rk;
+pub mod roots;
+pub mod shooting;
+pub mod solution;
+pub mod sphere;
+
+pub use error::SolverError;
+pub use field::{InternalField, Unrelaxed};
+pub use meridian::{Meridian, RimState};
+pub use problem::{Control, Curve, CurvePoint, Magnet, Problem, Report, curve, solve};
+pub use shooting::{Shooting, uniform_grid};
+pub use solution::{Equilibrium, Fields, LimitPoint};

@@ -1,0 +1,363 @@
+//! The meridian equations integrated from the pole to the rim (notes §4).
+//!
+//! State `y = (r, Q, z, v)` with `Q = R ∂W/∂r'`, and the vertical first integral
+//! `R ∂W/∂z' = −P r²/2` in place of a fourth unknown:
+//!
+//!   r' = λ1 cos φ,  Q' = W_λ2 + P r z',  z' = λ1 sin φ,  v' = r² z',
+//!
+//! where (λ1, φ) solve the local inversion with `A = Q/R`, `B = −P r²/(2R)`, `λ2 = r/R`.
+//! No derivative of the internal variables along R is needed. `z` and `v` are quadratures.
+//!
+//! Pole start: r = λ0 R, Q = R W_λ1(λ0, λ0, 0), z = v = 0 at R = R_s. The neglected terms are
+//! O(R_s²) relative, so R_s is tied to the tolerance (see [`pole_start_radius`]).
+
+use hmem_physics::{MagnetTerm, Membrane, Stretch};
+
+use crate::field::InternalField;
+use crate::inversion::{Local, invert};
+use crate::rk::{Stats, StepFailure, Tolerances, integrate};
+
+/// Everything an equilibrium depends on besides the pressure and pole stretch.
+pub struct Meridian<'a, M: MagnetTerm, F: InternalField> {
+    pub membrane: &'a Membrane<M>,
+    pub field: &'a F,
+    /// Ring radius / R0 = pre-stretch k.
+    pub prestretch: f64,
+}
+
+/// The state at the rim after one integration from the pole.
+#[derive(Clone, Copy, Debug)]
+pub struct RimState {
+    pub radius: f64,
+    /// Height of the pole above the rim (z(0) − z(1)).
+    pub pole_height: f64,
+    /// Enclosed volume / R0³, π ∫ r² (−z') dR.
+    pub volume: f64,
+}
+
+/// Why one shot failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShotFailure {
+    pub at_radius: f64,
+}
+
+/// Fields recorded at given reference radii during a shot.
+#[derive(Clone, Debug, Default)]
+pub struct Recorded {
+    pub radius: Vec<f64>,
+    pub r: Vec<f64>,
+    /// z relative to the pole (shifted to the rim afterwards).
+    pub z: Vec<f64>,
+    pub local: Vec<Local>,
+}
+
+/// Absolute tolerance of the quadratures z and v relative to `tol`: their errors accumulate
+/// over the whole meridian (they feed nothing back), so they are held tighter than r and Q.
+const QUADRATURE_ATOL: f64 = 0.5;
+
+/// First step from the pole: the solution is nearly linear there (r = λ0 R + O(R³)), so the
+/// step can be far larger than R_s; the controller shortens it if not.
+fn first_step(tol: f64) -> f64 {
+    0.05 * tol.powf(0.2)
+}
+
+/// Radius at which the pole series is applied: the O(R_s²) truncation stays 100× below `tol`.
+pub fn pole_start_radius(tol: f64) -> f64 {
+    (0.1 * tol.sqrt()).min(1e-3)
+}
+
+impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
+    /// Integrates from the pole (stretch `l0`) to the rim at pressure `p`.
+    ///
+    /// If `record` is given, the fields are stored at every radius of `record_at` (and the
+    /// pole). Returns the rim state or where the integration failed.
+    pub fn shoot(
+        &self,
+        l0: f64,
+        p: f64,
+        tol: f64,
+        record_at: &[f64],
+        mut record: Option<&mut Recorded>,
+        stats: &mut Stats,
+    ) -> Result<RimState, ShotFailure> {
+        let n = self.field.len();
+        let mut xi = vec![1.0; n];
+        let rs = pole_start_radius(tol);
+        self.field.at(0.0, &mut xi);
+        let pole = Stretch::equibiaxial(l0);
+        let pole_energy = self.membrane.energy(&pole, &xi);
+        if !(l0 > 0.0 && l0.is_finite()) {
+            return Err(ShotFailure { at_radius: 0.0 });
+        }
+        let y0 = [l0 * rs, rs * pole_energy.d1, 0.0, 0.0];
+        let mut last_l1 = l0;
+        let local_at = |x: f64, y: &[f64; 4], last: &mut f64, xi: &mut [f64]| {
+            let r = y[0];
+            if !(r > 0.0) {
+                return None;
+            }
+            self.field.at(x, xi);
+            let a = y[1] / x;
+            let b = -0.5 * p * r * r / x;
+            let loc = invert(self.membrane, r / x, xi, a, b, *last)?;
+            *last = loc.l1;
+            Some(loc)
+        };
+        let rhs = |x: f64, y: &[f64; 4]| {
+            let loc = local_at(x, y, &mut last_l1, &mut xi)?;
+            let l1 = loc.l1;
+            let dz = l1 * loc.sin;
+            let r = y[0];
+            Some([l1 * loc.cos, loc.energy.d2 + p * r * dz, dz, r * r * dz])
+        };
+        let tolerances = Tolerances {
+            rtol: tol,
+            atol: |x: f64| [tol * x, tol * x, QUADRATURE_ATOL * tol, QUADRATURE_ATOL * tol],
+        };
+        // The observer needs its own inversion (the RHS closure holds the warm start).
+        let observer_membrane = self.membrane;
+        let mut xi_obs = vec![1.0; n];
+        let mut last_obs = l0;
+        if let Some(rec) = record.as_deref_mut() {
+            *rec = Recorded::default();
+            rec.radius.push(0.0);
+            rec.r.push(0.0);
+            rec.z.push(0.0);
+            rec.local.push(Local {
+                l1: l0,
+                l2: l0,
+                cos: 1.0,
+                sin: 0.0,
+                energy: pole_energy,
+            });
+        }
+        let observe = |x: f64, y: &[f64; 4]| {
+            let Some(rec) = record.as_deref_mut() else {
+                return;
+            };
+            if !record_at.iter().any(|&g| g == x) {
+                return;
+            }
+            self.field.at(x, &mut xi_obs);
+            let a = y[1] / x;
+            let b = -0.5 * p * y[0] * y[0] / x;
+            if let Some(loc) = invert(observer_membrane, y[0] / x, &xi_obs, a, b, last_obs) {
+                last_obs = loc.l1;
+                rec.radius.push(x);
+                rec.r.push(y[0]);
+                rec.z.push(y[2]);
+                rec.local.push(loc);
+            }
+        };
+        let y1 = integrate(rhs, rs, y0, 1.0, first_step(tol), tolerances, record_at, observe, stats).map_err(
+            |e| match e {
+                StepFailure::Rhs { x } | StepFailure::StepTooSmall { x } => {
+                    ShotFailure { at_radius: x }
+                }
+            },
+        )?;
+        Ok(RimState {
+            radius: y1[0],
+            pole_height: -y1[2],
+            volume: -std::f64::consts::PI * y1[3],
+        })
+    }
+
+    /// Like [`Self::shoot`] without recording, but also integrates the variational equations
+    /// for the derivatives of the rim state with respect to λ0 and P (used by Newton's method
+    /// and to locate the limit point, where ∂r(1)/∂λ0 = 0 at fixed P).
+    pub fn shoot_sensitive(
+        &self,
+        l0: f64,
+        p: f64,
+        tol: f64,
+        stats: &mut Stats,
+    ) -> Result<(RimState, RimSensitivity), ShotFailure> {
+        if !(l0 > 0.0 && l0.is_finite()) {
+            return Err(ShotFailure { at_radius: 0.0 });
+        }
+        let n = self.field.len();
+        let mut xi = vec![1.0; n];
+        let rs = pole_start_radius(tol);
+        self.field.at(0.0, &mut xi);
+        let pole = self.membrane.energy(&Stretch::equibiaxial(l0), &xi);
+        let mut y0 = [0.0; 12];
+        y0[0] = l0 * rs;
+        y0[1] = rs * pole.d1;
+        // ∂/∂λ0 of the pole start; the P-derivatives start at zero.
+        y0[4] = rs;
+        y0[5] = rs * (pole.d11 + pole.d12);
+        let mut last = l0;
+        let rhs = |x: f64, y: &[f64; 12]| {
+            let r = y[0];
+            if !(r > 0.0) {
+                return None;
+            }
+            self.field.at(x, &mut xi);
+            let a = y[1] / x;
+            let b = -0.5 * p * r * r / x;
+            let loc = invert(self.membrane, r / x, &xi, a, b, last)?;
+            last = loc.l1;
+            let lin = linearise(&loc, x, r, p);
+            let mut out = [0.0; 12];
+            out[..4].copy_from_slice(&lin.f);
+            for i in 0..4 {
+                out[4 + i] = lin.f_r[i] * y[4] + lin.f_q[i] * y[5];
+                out[8 + i] = lin.f_r[i] * y[8] + lin.f_q[i] * y[9] + lin.f_p[i];
+            }
+            Some(out)
+        };
+        // r, Q and their derivatives scale with R near the pole; z, v are quadratures.
+        let tolerances = Tolerances {
+            rtol: tol,
+            atol: |x: f64| {
+                let (a, b) = (tol * x, QUADRATURE_ATOL * tol);
+                [a, a, b, b, a, a, b, b, a, a, b, b]
+            },
+        };
+        let y1 = integrate(rhs, rs, y0, 1.0, first_step(tol), tolerances, &[], |_, _| {}, stats)
+            .map_err(|e| match e {
+                StepFailure::Rhs { x } | StepFailure::StepTooSmall { x } => {
+                    ShotFailure { at_radius: x }
+                }
+            })?;
+        let pi = std::f64::consts::PI;
+        Ok((
+            RimState {
+                radius: y1[0],
+                pole_height: -y1[2],
+                volume: -pi * y1[3],
+            },
+            RimSensitivity {
+                radius_dl0: y1[4],
+                radius_dp: y1[8],
+                pole_height_dl0: -y1[6],
+                pole_height_dp: -y1[10],
+            },
+        ))
+    }
+
+}
+
+/// Derivatives of the rim state with respect to the pole stretch and the pressure.
+#[derive(Clone, Copy, Debug)]
+pub struct RimSensitivity {
+    pub radius_dl0: f64,
+    pub radius_dp: f64,
+    pub pole_height_dl0: f64,
+    pub pole_height_dp: f64,
+}
+
+/// The right-hand side and its derivatives with respect to r, Q and P at one point.
+struct Linearised {
+    f: [f64; 4],
+    f_r: [f64; 4],
+    f_q: [f64; 4],
+    f_p: [f64; 4],
+}
+
+/// Differentiates the meridian equations through the local inversion: with x = (λ1, φ)
+/// solving F(x; A, B, λ2) = 0 (see [`crate::inversion`]), dx = −J⁻¹ (F_A dA + F_B dB + F_λ2 dλ2),
+/// and A = Q/R, B = −P r²/(2R), λ2 = r/R.
+fn linearise(loc: &Local, radius: f64, r: f64, p: f64) -> Linearised {
+    let e = loc.energy;
+    let (sin, cos) = (loc.sin, loc.cos);
+    let l1 = loc.l1;
+    let inv_r = 1.0 / radius;
+    // Forces along and across the tangent, from the state (equal to W_λ1 and W_φ/λ1).
+    let along = e.d1;
+    let across = e.dphi / l1;
+    let j11 = e.d11;
+    let j12 = e.d1phi - across;
+    let j21 = e.d1phi / l1 - e.dphi / (l1 * l1);
+    let j22 = e.dphiphi / l1 + along;
+    let det = j11 * j22 - j12 * j21;
+    // Solve J dx = −g for a right-hand side g.
+    let solve = |g1: f64, g2: f64| {
+        (
+            -(g1 * j22 - g2 * j12) / det,
+            -(j11 * g2 - j21 * g1) / det,
+        )
+    };
+    let (fa, fb, fl2) = ((-cos, sin), (-sin, -cos), (e.d12, e.d2phi / l1));
+    // dA/dr = 0, dA/dQ = 1/R; dB/dr = −P r/R, dB/dP = −r²/(2R); dλ2/dr = 1/R.
+    let db_dr = -p * r * inv_r;
+    let db_dp = -0.5 * r * r * inv_r;
+    let dx_dq = solve(fa.0 * inv_r, fa.1 * inv_r);
+    let dx_dr = solve(fb.0 * db_dr + fl2.0 * inv_r, fb.1 * db_dr + fl2.1 * inv_r);
+    let dx_dp = solve(fb.0 * db_dp, fb.1 * db_dp);
+    let dz = l1 * sin;
+    let f = [l1 * cos, e.d2 + p * r * dz, dz, r * r * dz];
+    let outputs = |dl1: f64, dphi: f64, dl2: f64, dr: f64, dp: f64| {
+        let d_dr = cos * dl1 - l1 * sin * dphi;
+        let d_dz = sin * dl1 + l1 * cos * dphi;
+        [
+            d_dr,
+            e.d12 * dl1 + e.d22 * dl2 + e.d2phi * dphi + p * r * d_dz + p * dz * dr + r * dz * dp,
+            d_dz,
+            2.0 * r * dz * dr + r * r * d_dz,
+        ]
+    };
+    Linearised {
+        f,
+        f_r: outputs(dx_dr.0, dx_dr.1, inv_r, 1.0, 0.0),
+        f_q: outputs(dx_dq.0, dx_dq.1, 0.0, 0.0, 0.0),
+        f_p: outputs(dx_dp.0, dx_dp.1, 0.0, 0.0, 1.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::Unrelaxed;
+    use hmem_physics::{Material, MaxwellBranch, Membrane, NoField, Qu2024, Yan2023, Zhao2019};
+
+    /// The variational equations agree with central differences of whole shots.
+    fn check<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64, p: f64) {
+        let field = Unrelaxed {
+            len: m.material.n_internal(),
+        };
+        let mer = Meridian {
+            membrane: m,
+            field: &field,
+            prestretch: k,
+        };
+        let tol = 1e-12;
+        let mut st = Stats::default();
+        let (rim, sens) = mer.shoot_sensitive(l0, p, tol, &mut st).unwrap();
+        let plain = mer.shoot(l0, p, tol, &[], None, &mut st).unwrap();
+        assert!((rim.radius - plain.radius).abs() < 1e-9);
+        let h = 1e-5;
+        let at = |l0: f64, p: f64| {
+            let mut st = Stats::default();
+            mer.shoot(l0, p, tol, &[], None, &mut st).unwrap()
+        };
+        let (a, b) = (at(l0 + h, p), at(l0 - h, p));
+        let fd_l0 = (a.radius - b.radius) / (2.0 * h);
+        let fd_h_l0 = (a.pole_height - b.pole_height) / (2.0 * h);
+        let (a, b) = (at(l0, p + h), at(l0, p - h));
+        let fd_p = (a.radius - b.radius) / (2.0 * h);
+        let fd_h_p = (a.pole_height - b.pole_height) / (2.0 * h);
+        let close = |x: f64, y: f64, what: &str| {
+            assert!((x - y).abs() < 1e-6 * (1.0 + y.abs()), "{what}: {x} vs fd {y} ({:?})", m.magnet)
+        };
+        close(sens.radius_dl0, fd_l0, "dr/dλ0");
+        close(sens.radius_dp, fd_p, "dr/dP");
+        close(sens.pole_height_dl0, fd_h_l0, "dh/dλ0");
+        close(sens.pole_height_dp, fd_h_p, "dh/dP");
+    }
+
+    #[test]
+    fn sensitivities_match_finite_differences() {
+        let visc = Material::with_branches(vec![MaxwellBranch {
+            fraction: 0.5,
+            relaxation_time: 1.0,
+        }])
+        .unwrap();
+        check(&Membrane::new(Material::hyperelastic(), NoField), 1.0, 1.3, 0.8);
+        check(&Membrane::new(Material::hyperelastic(), NoField), 1.1, 1.6, 1.2);
+        check(&Membrane::new(visc.clone(), Qu2024 { kappa: 0.2 }), 1.0, 1.4, 0.9);
+        check(&Membrane::new(visc.clone(), Zhao2019 { m: -0.3 }), 1.0, 1.4, 0.9);
+        check(&Membrane::new(visc, Yan2023 { m: 0.3 }), 1.0, 1.4, 0.9);
+    }
+}

@@ -1,0 +1,214 @@
+//! One scene's equilibrium problem in solver terms (no file formats), and its solution.
+//!
+//! [`solve`] and [`curve`] pick the monomorphised solver for the scene's magnet model, so a
+//! scene with no field runs no magnetic code and a hyperelastic one carries no internal
+//! variables.
+
+use hmem_physics::{
+    MagnetModel, MagnetTerm, Material, Membrane, NoField, Qu2024, Yan2023, Zhao2019,
+};
+
+use crate::error::SolverError;
+use crate::field::Unrelaxed;
+use crate::meridian::Meridian;
+use crate::rk::Stats;
+use crate::shooting::{Shooting, uniform_grid};
+use crate::solution::{Equilibrium, LimitPoint};
+
+/// A magnetic term chosen by name with its signed coupling (κ for `qu2024`, m otherwise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Magnet {
+    pub model: MagnetModel,
+    pub coupling: f64,
+}
+
+/// What is prescribed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Control {
+    /// Load control: the pressure P (stable branch).
+    Pressure(f64),
+    /// Displacement control: the pole stretch λ0; the pressure is found.
+    PoleStretch(f64),
+}
+
+/// An equilibrium problem at t = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    pub prestretch: f64,
+    pub control: Control,
+    pub material: Material,
+    pub magnet: Option<Magnet>,
+    pub tolerance: f64,
+    /// Number of points of the output grid in R (pole and rim included).
+    pub output_points: usize,
+}
+
+/// How the error estimate was obtained.
+pub const ERROR_METHOD: &str =
+    "second resolution: the same solve at a 10x looser tolerance; the estimate is the largest \
+     relative change of pole stretch, pole height, volume and limit pressure (conservative)";
+
+/// The solution of a [`Problem`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Report {
+    pub equilibrium: Equilibrium,
+    pub limit: LimitPoint,
+    /// Intervals of R with negative hoop stress σ2 (wrinkling, notes §6).
+    pub wrinkled: Vec<[f64; 2]>,
+    /// Estimated relative error of the reported scalars (see [`ERROR_METHOD`]).
+    pub error_estimate: f64,
+    pub stats: Stats,
+}
+
+/// A point of the equilibrium curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    pub pole_stretch: f64,
+    pub pressure: f64,
+    pub pole_height: f64,
+    pub volume: f64,
+}
+
+/// The equilibrium curve P(λ0) from the flat state through the limit point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    pub points: Vec<CurvePoint>,
+    pub limit: LimitPoint,
+}
+
+/// Calls `$body` with `$m` bound to the scene's `Membrane<M>` for the right `M`.
+macro_rules! with_membrane {
+    ($problem:expr, $m:ident => $body:expr) => {{
+        let material = $problem.material.clone();
+        match $problem.magnet {
+            None => {
+                let $m = Membrane::new(material, NoField);
+                $body
+            }
+            Some(Magnet { model, coupling }) => match model {
+                MagnetModel::Qu2024 => {
+                    let $m = Membrane::new(material, Qu2024 { kappa: coupling });
+                    $body
+                }
+                MagnetModel::Zhao2019 => {
+                    let $m = Membrane::new(material, Zhao2019 { m: coupling });
+                    $body
+                }
+                MagnetModel::Yan2023 => {
+                    let $m = Membrane::new(material, Yan2023 { m: coupling });
+                    $body
+                }
+            },
+        }
+    }};
+}
+
+/// Solves the problem at t = 0 (ξ ≡ 1), with its limit point and an error estimate.
+pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
+    with_membrane!(problem, m => solve_with(problem, &m))
+}
+
+/// Traces the equilibrium curve with `n` points from the flat state to `overshoot` times the
+/// limit pole stretch (past the limit point).
+pub fn curve(problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
+    with_membrane!(problem, m => curve_with(problem, &m, n, overshoot))
+}
+
+fn solve_at<M: MagnetTerm>(
+    problem: &Problem,
+    m: &Membrane<M>,
+    tol: f64,
+    grid: &[f64],
+) -> Result<(Equilibrium, LimitPoint, Stats), SolverError> {
+    let field = Unrelaxed {
+        len: m.material.n_internal(),
+    };
+    let s = Shooting::new(
+        Meridian {
+            membrane: m,
+            field: &field,
+            prestretch: problem.prestretch,
+        },
+        tol,
+    )?;
+    let limit = s.limit_point()?;
+    let eq = match problem.control {
+        Control::Pressure(p) => {
+            let l0 = s.pole_stretch_at(p.abs(), Some(&limit), None)?;
+            let eq = s.state(l0, p.abs(), grid)?;
+            if p < 0.0 { eq.mirrored() } else { eq }
+        }
+        Control::PoleStretch(l0) => {
+            let p = s.pressure_at(l0, None)?;
+            s.state(l0, p, grid)?
+        }
+    };
+    Ok((eq, limit, s.stats.get()))
+}
+
+fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Report, SolverError> {
+    let grid = uniform_grid(problem.output_points);
+    let (eq, limit, mut stats) = solve_at(problem, m, problem.tolerance, &grid)?;
+    let loose = (10.0 * problem.tolerance).min(0.1);
+    let (eq2, limit2, stats2) = solve_at(problem, m, loose, &[1.0])?;
+    stats += stats2;
+    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(1e-300);
+    let error_estimate = [
+        rel(eq.pole_stretch, eq2.pole_stretch),
+        rel(eq.pole_height, eq2.pole_height),
+        rel(eq.volume, eq2.volume),
+        rel(limit.pressure, limit2.pressure),
+    ]
+    .into_iter()
+    .filter(|e| e.is_finite())
+    .fold(0.0, f64::max);
+    Ok(Report {
+        wrinkled: eq.fields.wrinkled(),
+        equilibrium: eq,
+        limit,
+        error_estimate,
+        stats,
+    })
+}
+
+fn curve_with<M: MagnetTerm>(
+    problem: &Problem,
+    m: &Membrane<M>,
+    n: usize,
+    overshoot: f64,
+) -> Result<Curve, SolverError> {
+    let field = Unrelaxed {
+        len: m.material.n_internal(),
+    };
+    let s = Shooting::new(
+        Meridian {
+            membrane: m,
+            field: &field,
+            prestretch: problem.prestretch,
+        },
+        problem.tolerance,
+    )?;
+    let limit = s.limit_point()?;
+    let k = problem.prestretch;
+    let end = k + overshoot * (limit.pole_stretch - k);
+    let mut points = vec![CurvePoint {
+        pole_stretch: k,
+        pressure: 0.0,
+        pole_height: 0.0,
+        volume: 0.0,
+    }];
+    let mut hint = None;
+    for i in 1..n.max(2) {
+        let l0 = k + (end - k) * i as f64 / (n.max(2) - 1) as f64;
+        let p = s.pressure_at(l0, hint)?;
+        hint = Some(p);
+        let eq = s.state(l0, p, &[1.0])?;
+        points.push(CurvePoint {
+            pole_stretch: l0,
+            pressure: p,
+            pole_height: eq.pole_height,
+            volume: eq.volume,
+        });
+    }
+    Ok(Curve { points, limit })
+}

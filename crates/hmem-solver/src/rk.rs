@@ -1,0 +1,253 @@
+//! Embedded Runge–Kutta pair of Dormand & Prince, 5(4), with local error control.
+//!
+//! Local extrapolation (the 5th-order solution is kept) and the standard step-size controller.
+//! The state is a fixed-size array so the inner loop allocates nothing.
+
+/// Controls for one integration: component i of the local error is compared with
+/// `atol(x)[i] + rtol |y_i|`, so a caller can make the absolute part follow the solution's
+/// natural scale (near a pole, r ~ R).
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerances<A> {
+    pub rtol: f64,
+    pub atol: A,
+}
+
+impl<const N: usize> Tolerances<[f64; N]> {
+    /// The same absolute tolerance for every component, everywhere.
+    pub fn uniform(tol: f64) -> Tolerances<impl Fn(f64) -> [f64; N]> {
+        Tolerances {
+            rtol: tol,
+            atol: move |_| [tol; N],
+        }
+    }
+}
+
+/// Why an integration stopped early.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The right-hand side could not be evaluated at `x` (the state left the physical domain).
+    Rhs { x: f64 },
+    /// The step size fell below round-off at `x`.
+    StepTooSmall { x: f64 },
+}
+
+/// Work counters of one integration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub accepted: usize,
+    pub rejected: usize,
+    pub rhs_evals: usize,
+}
+
+impl std::ops::AddAssign for Stats {
+    fn add_assign(&mut self, o: Self) {
+        self.accepted += o.accepted;
+        self.rejected += o.rejected;
+        self.rhs_evals += o.rhs_evals;
+    }
+}
+
+const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+/// Difference between the 5th- and 4th-order weights (error estimate).
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
+/// Integrates `y' = f(x, y)` from `x0` to `x1`, calling `observe(x, y)` after every accepted
+/// step. Every `stop` point in `(x0, x1]` is hit exactly (the step is shortened to land on it).
+///
+/// `f` returns `None` when the state is outside its domain; the step is then retried shorter,
+/// and the integration fails if that does not help.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate<const N: usize>(
+    mut f: impl FnMut(f64, &[f64; N]) -> Option<[f64; N]>,
+    x0: f64,
+    y0: [f64; N],
+    x1: f64,
+    h0: f64,
+    tol: Tolerances<impl Fn(f64) -> [f64; N]>,
+    stops: &[f64],
+    mut observe: impl FnMut(f64, &[f64; N]),
+    stats: &mut Stats,
+) -> Result<[f64; N], StepFailure> {
+    let mut x = x0;
+    let mut y = y0;
+    let mut h = h0.min(x1 - x0);
+    let mut k = [[0.0; N]; 7];
+    k[0] = f(x, &y).ok_or(StepFailure::Rhs { x })?;
+    stats.rhs_evals += 1;
+    let mut next_stop = stops.iter().copied().filter(|&s| s > x0 && s < x1);
+    let mut target = next_stop.next().unwrap_or(x1);
+    let mut rhs_failures = 0;
+    while x < x1 {
+        let mut hit = false;
+        if x + h >= target - 1e-14 * target.abs().max(1.0) {
+            h = target - x;
+            hit = true;
+        }
+        if h <= 1e-14 * x.abs().max(1e-300) {
+            return Err(StepFailure::StepTooSmall { x });
+        }
+        // Stages 2..7 (FSAL: stage 7 is the derivative at the new point).
+        let mut ok = true;
+        for s in 1..7 {
+            let mut ys = y;
+            for (j, kj) in k.iter().enumerate().take(s) {
+                let a = A[s][j];
+                if a != 0.0 {
+                    for i in 0..N {
+                        ys[i] += h * a * kj[i];
+                    }
+                }
+            }
+            stats.rhs_evals += 1;
+            match f(x + C[s] * h, &ys) {
+                Some(v) => k[s] = v,
+                None => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        if !ok {
+            rhs_failures += 1;
+            stats.rejected += 1;
+            if rhs_failures > 30 {
+                return Err(StepFailure::Rhs { x });
+            }
+            h *= 0.25;
+            continue;
+        }
+        let mut ynew = y;
+        for (j, kj) in k.iter().enumerate().take(6) {
+            let b = A[6][j];
+            for i in 0..N {
+                ynew[i] += h * b * kj[i];
+            }
+        }
+        let mut err: f64 = 0.0;
+        let atol = (tol.atol)(x);
+        for i in 0..N {
+            let mut e = 0.0;
+            for (j, kj) in k.iter().enumerate() {
+                e += E[j] * kj[i];
+            }
+            let sc = atol[i] + tol.rtol * y[i].abs().max(ynew[i].abs());
+            err = err.max((h * e / sc).abs());
+        }
+        if !err.is_finite() {
+            stats.rejected += 1;
+            h *= 0.25;
+            continue;
+        }
+        if err <= 1.0 {
+            stats.accepted += 1;
+            x = if hit { target } else { x + h };
+            y = ynew;
+            k[0] = k[6];
+            observe(x, &y);
+            if hit && x < x1 {
+                target = next_stop.next().unwrap_or(x1);
+            }
+            let fac = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            // Do not let a shortened step (to land on a stop) shrink the next one.
+            h = if hit { h.max(h0) * fac } else { h * fac };
+        } else {
+            stats.rejected += 1;
+            h *= (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
+        }
+    }
+    Ok(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integrates_an_oscillator_to_tolerance_with_fifth_order() {
+        let run = |tol: f64| {
+            let mut st = Stats::default();
+            let y = integrate(
+                |_, y: &[f64; 2]| Some([y[1], -y[0]]),
+                0.0,
+                [0.0, 1.0],
+                10.0,
+                1e-3,
+                Tolerances::<[f64; 2]>::uniform(tol),
+                &[],
+                |_, _| {},
+                &mut st,
+            )
+            .unwrap();
+            ((y[0] - 10f64.sin()).abs(), st)
+        };
+        let (e1, s1) = run(1e-6);
+        let (e2, s2) = run(1e-10);
+        assert!(e1 < 1e-4 && e2 < 1e-8, "{e1} {e2}");
+        // Fifth order: steps grow like tol^(-1/5): 1e4^(0.2) = 6.3.
+        let ratio = s2.accepted as f64 / s1.accepted as f64;
+        assert!((4.5..9.0).contains(&ratio), "step ratio {ratio}");
+    }
+
+    #[test]
+    fn lands_exactly_on_stops() {
+        let mut seen = Vec::new();
+        let mut st = Stats::default();
+        integrate(
+            |_, y: &[f64; 1]| Some([y[0]]),
+            0.0,
+            [1.0],
+            1.0,
+            0.3,
+            Tolerances::<[f64; 1]>::uniform(1e-9),
+            &[0.25, 0.5, 0.75],
+            |x, _| seen.push(x),
+            &mut st,
+        )
+        .unwrap();
+        for s in [0.25, 0.5, 0.75, 1.0] {
+            assert!(seen.contains(&s), "{s} not in {seen:?}");
+        }
+    }
+}

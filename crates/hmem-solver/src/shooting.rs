@@ -1,0 +1,422 @@
+//! Equilibria by shooting on the pole stretch λ0 and the pressure P (notes §4).
+//!
+//! - displacement control: given λ0, the pressure P for which the shot lands on the ring
+//!   (`r(1) = k`); this is well posed through and past the limit point;
+//! - the limit point: the maximum of P(λ0) along the branch;
+//! - load control: given P below the limit, the λ0 of the stable (first) branch, bracketed
+//!   between the flat state and the limit point so the unstable branch is never picked.
+//!
+//! A shot that fails (the meridian closes on the axis) is counted as landing inside the ring,
+//! `r(1) − k = −k`, which keeps every bracket valid.
+
+use hmem_physics::MagnetTerm;
+
+use crate::error::SolverError;
+use crate::field::InternalField;
+use crate::meridian::{Meridian, Recorded, RimSensitivity, RimState};
+use crate::sphere;
+use crate::rk::Stats;
+use crate::roots::brent_root;
+use crate::solution::{Equilibrium, Fields, LimitPoint};
+
+const MAX_SHOTS: usize = 200;
+
+/// A shooting solver for one membrane, internal field and tolerance.
+pub struct Shooting<'a, M: MagnetTerm, F: InternalField> {
+    pub meridian: Meridian<'a, M, F>,
+    /// Relative accuracy asked of the results; the integrator runs at this tolerance and the
+    /// shooting residual is driven 100× below it.
+    pub tol: f64,
+    /// Work counters, summed over every shot.
+    pub stats: std::cell::Cell<Stats>,
+}
+
+impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
+    pub fn new(meridian: Meridian<'a, M, F>, tol: f64) -> Result<Self, SolverError> {
+        if !(tol > 0.0 && tol <= 0.1) {
+            return Err(SolverError::Tolerance(tol));
+        }
+        let k = meridian.prestretch;
+        if !(k >= 1.0 && k.is_finite()) {
+            return Err(SolverError::Prestretch(k));
+        }
+        Ok(Self {
+            meridian,
+            tol,
+            stats: Default::default(),
+        })
+    }
+
+    fn k(&self) -> f64 {
+        self.meridian.prestretch
+    }
+
+    fn shot(&self, l0: f64, p: f64) -> Option<RimState> {
+        let mut st = self.stats.get();
+        let r = self.meridian.shoot(l0, p, self.rk_tol(), &[], None, &mut st).ok();
+        self.stats.set(st);
+        r
+    }
+
+    /// Rim miss `r(1) − k`, with a failed shot counted as `−k`.
+    fn miss(&self, l0: f64, p: f64) -> f64 {
+        self.shot(l0, p).map_or(-self.k(), |s| s.radius - self.k())
+    }
+
+    /// The integrator's tolerance. Its global error is a small multiple of its local
+    /// tolerance on these meridians (measured: about 10× for the pole height), so it runs
+    /// 20× below the scene's.
+    fn rk_tol(&self) -> f64 {
+        0.05 * self.tol
+    }
+
+    fn ftol(&self) -> f64 {
+        0.01 * self.tol * self.k()
+    }
+
+    fn shot_sensitive(&self, l0: f64, p: f64) -> Option<(RimState, RimSensitivity)> {
+        let mut st = self.stats.get();
+        let r = self.meridian.shoot_sensitive(l0, p, self.rk_tol(), &mut st).ok();
+        self.stats.set(st);
+        r
+    }
+
+    /// Newton steps are accepted without another shot once they are this small relative to
+    /// the unknown: the quadratic convergence leaves an error ~ step², 1000× below `tol`.
+    fn newton_done(&self, step: f64, scale: f64) -> bool {
+        step.abs() <= (1e-3 * self.tol).sqrt() * scale.abs().max(1e-12)
+    }
+
+    /// Displacement control: the pressure that holds the pole at stretch `l0`, with
+    /// ∂r(1)/∂λ0 there (its sign tells the stable branch, its zero the limit point).
+    /// `hint` is a pressure near the answer (from a neighbouring state), if known.
+    pub fn pressure_at_with_slope(
+        &self,
+        l0: f64,
+        hint: Option<f64>,
+    ) -> Result<(f64, f64), SolverError> {
+        let k = self.k();
+        if !(l0 > k && l0.is_finite()) {
+            return Err(SolverError::PoleStretch {
+                pole_stretch: l0,
+                prestretch: k,
+            });
+        }
+        // Newton on P with the exact ∂r(1)/∂P; the miss falls as P grows.
+        let mut p = hint
+            .filter(|h| *h > 0.0)
+            .unwrap_or_else(|| sphere::pressure(self.meridian.membrane, k, l0));
+        for _ in 0..40 {
+            let Some((rim, sens)) = self.shot_sensitive(l0, p) else {
+                p *= 0.7; // the meridian closed on the axis: too much pressure
+                continue;
+            };
+            let miss = rim.radius - k;
+            if !(sens.radius_dp < 0.0) {
+                break;
+            }
+            let step = -miss / sens.radius_dp;
+            if miss.abs() <= self.ftol() || self.newton_done(step, p) {
+                return Ok((p + step, sens.radius_dl0));
+            }
+            p = (p + step).clamp(0.25 * p, 4.0 * p);
+        }
+        let p = self.pressure_at_bracketed(l0, hint)?;
+        let slope = self
+            .shot_sensitive(l0, p)
+            .map(|(_, s)| s.radius_dl0)
+            .ok_or(SolverError::Shot {
+                pole_stretch: l0,
+                pressure: p,
+                at_radius: f64::NAN,
+            })?;
+        Ok((p, slope))
+    }
+
+    /// Displacement control: the pressure that holds the pole at stretch `l0`.
+    pub fn pressure_at(&self, l0: f64, hint: Option<f64>) -> Result<f64, SolverError> {
+        self.pressure_at_with_slope(l0, hint).map(|(p, _)| p)
+    }
+
+    /// The robust fallback of [`Self::pressure_at`]: bracket from P = 0, then Brent.
+    fn pressure_at_bracketed(&self, l0: f64, hint: Option<f64>) -> Result<f64, SolverError> {
+        let k = self.k();
+        // At P = 0 the shot is the flat state r = λ0 R, so the miss is λ0 − k > 0.
+        let (mut lo, mut flo) = (0.0, l0 - k);
+        let mut hi = hint.filter(|h| *h > 0.0).unwrap_or(0.5 * (l0 - k).min(1.0) + 1e-3);
+        let mut fhi = self.miss(l0, hi);
+        let mut tries = 0;
+        while fhi > 0.0 {
+            (lo, flo) = (hi, fhi);
+            hi *= 1.5;
+            fhi = self.miss(l0, hi);
+            tries += 1;
+            if tries > 60 {
+                return Err(SolverError::NoPressure {
+                    pole_stretch: l0,
+                    tried: hi,
+                });
+            }
+        }
+        let xtol = 1e-3 * self.tol * hi.max(1e-300);
+        brent_root(
+            |p| self.miss(l0, p),
+            lo,
+            flo,
+            hi,
+            fhi,
+            xtol,
+            self.ftol(),
+            MAX_SHOTS,
+        )
+        .map(|(p, _)| p)
+        .ok_or(SolverError::NoConvergence {
+            what: "the pressure at a given pole stretch",
+            evaluations: MAX_SHOTS,
+        })
+    }
+
+    /// The limit point: the maximum of P(λ0) on the branch that starts from the flat state,
+    /// where ∂r(1)/∂λ0 = 0 at fixed P (the shooting map folds).
+    pub fn limit_point(&self) -> Result<LimitPoint, SolverError> {
+        let k = self.k();
+        let steps = [0.1, 0.3, 0.6, 1.0, 1.5, 2.2, 3.0, 4.0, 5.5, 7.5, 10.0];
+        let mut prev: Option<(f64, f64, f64)> = None; // (λ0, P, slope)
+        let mut hint = None;
+        let mut bracket = None;
+        for &d in &steps {
+            let l0 = k + d;
+            let (p, slope) = self.pressure_at_with_slope(l0, hint)?;
+            hint = Some(p);
+            if slope <= 0.0 {
+                bracket = Some((prev, (l0, p, slope)));
+                break;
+            }
+            prev = Some((l0, p, slope));
+        }
+        let Some((before, after)) = bracket else {
+            return Err(SolverError::NoLimitPoint {
+                max_pole_stretch: k + steps[steps.len() - 1],
+            });
+        };
+        let (a, fa, pa) = match before {
+            Some((l, p, s)) => (l, s, p),
+            None => {
+                // Folds before the first scan point: start just off the flat state.
+                let l = k + 1e-3;
+                let (p, s) = self.pressure_at_with_slope(l, None)?;
+                (l, s, p)
+            }
+        };
+        let hint = std::cell::Cell::new(Some(0.5 * (pa + after.1)));
+        let failed = std::cell::Cell::new(None);
+        let (l0, _) = brent_root(
+            |l0| match self.pressure_at_with_slope(l0, hint.get()) {
+                Ok((p, slope)) => {
+                    hint.set(Some(p));
+                    slope
+                }
+                Err(e) => {
+                    failed.set(Some(e));
+                    f64::NAN
+                }
+            },
+            a,
+            fa,
+            after.0,
+            after.2,
+            1e-3 * self.tol.sqrt() * after.0,
+            0.0,
+            MAX_SHOTS,
+        )
+        .ok_or_else(|| {
+            failed.take().unwrap_or(SolverError::NoConvergence {
+                what: "the limit point",
+                evaluations: MAX_SHOTS,
+            })
+        })?;
+        let p = self.pressure_at(l0, hint.get())?;
+        let rim = self.shot(l0, p).ok_or(SolverError::Shot {
+            pole_stretch: l0,
+            pressure: p,
+            at_radius: f64::NAN,
+        })?;
+        Ok(LimitPoint {
+            pressure: p,
+            pole_stretch: l0,
+            pole_height: rim.pole_height,
+            volume: rim.volume,
+        })
+    }
+
+    /// Load control: the pole stretch of the stable branch at pressure `p ≥ 0`.
+    ///
+    /// Newton from `hint` (or a spherical-cap estimate); the root is accepted if ∂r(1)/∂λ0 > 0
+    /// there (the stable side of the fold) and, when the limit point is known, below it.
+    /// Otherwise the limit point is computed and the root bracketed between the flat state
+    /// and the fold, which also diagnoses a pressure above the limit.
+    pub fn pole_stretch_at(
+        &self,
+        p: f64,
+        limit: Option<&LimitPoint>,
+        hint: Option<f64>,
+    ) -> Result<f64, SolverError> {
+        if !p.is_finite() {
+            return Err(SolverError::NotFinite("pressure"));
+        }
+        let k = self.k();
+        if p == 0.0 {
+            return Ok(k);
+        }
+        if let Some(lim) = limit {
+            if p > lim.pressure {
+                return Err(SolverError::AboveLimitPressure {
+                    pressure: p,
+                    limit_pressure: lim.pressure,
+                });
+            }
+        }
+        let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
+        let mut l0 = hint
+            .filter(|h| *h > k && *h < max)
+            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
+        for _ in 0..30 {
+            let Some((rim, sens)) = self.shot_sensitive(l0, p) else {
+                break;
+            };
+            let miss = rim.radius - k;
+            if !(sens.radius_dl0 > 0.0) {
+                break; // past the fold
+            }
+            let step = -miss / sens.radius_dl0;
+            if miss.abs() <= self.ftol() || self.newton_done(step, l0) {
+                let l0 = l0 + step;
+                if l0 > k && l0 <= max {
+                    return Ok(l0);
+                }
+                break;
+            }
+            l0 = (l0 + step).clamp(k + 0.5 * (l0 - k), k + 2.0 * (l0 - k));
+        }
+        let computed;
+        let lim = match limit {
+            Some(l) => l,
+            None => {
+                computed = self.limit_point()?;
+                &computed
+            }
+        };
+        self.pole_stretch_bracketed(p, lim)
+    }
+
+    /// The robust fallback of [`Self::pole_stretch_at`]: Brent between flat and fold.
+    fn pole_stretch_bracketed(&self, p: f64, limit: &LimitPoint) -> Result<f64, SolverError> {
+        if p > limit.pressure {
+            return Err(SolverError::AboveLimitPressure {
+                pressure: p,
+                limit_pressure: limit.pressure,
+            });
+        }
+        let k = self.k();
+        // The stable root lies between the flat state (the shot falls inside the ring) and
+        // the limit point (it lands outside, since P ≤ P_lim there).
+        let (a, b) = (k, limit.pole_stretch);
+        let (fa, fb) = (self.miss(a, p), self.miss(b, p).max(0.0));
+        if fb == 0.0 {
+            return Ok(b);
+        }
+        brent_root(
+            |l0| self.miss(l0, p),
+            a,
+            fa,
+            b,
+            fb,
+            1e-3 * self.tol * b,
+            self.ftol(),
+            MAX_SHOTS,
+        )
+        .map(|(l0, _)| l0)
+        .ok_or(SolverError::NoConvergence {
+            what: "the pole stretch at a given pressure",
+            evaluations: MAX_SHOTS,
+        })
+    }
+
+    /// The equilibrium at pole stretch `l0` and pressure `p` with its fields on `grid`.
+    pub fn state(&self, l0: f64, p: f64, grid: &[f64]) -> Result<Equilibrium, SolverError> {
+        if p == 0.0 && l0 == self.k() {
+            return Ok(self.flat_state(grid));
+        }
+        let mut rec = Recorded::default();
+        let mut st = self.stats.get();
+        let rim = self
+            .meridian
+            .shoot(l0, p, self.rk_tol(), grid, Some(&mut rec), &mut st)
+            .map_err(|f| SolverError::Shot {
+                pole_stretch: l0,
+                pressure: p,
+                at_radius: f.at_radius,
+            })?;
+        self.stats.set(st);
+        Ok(Equilibrium {
+            pressure: p,
+            pole_stretch: l0,
+            pole_height: rim.pole_height,
+            volume: rim.volume,
+            fields: Fields::from_recorded(&rec),
+        })
+    }
+}
+
+impl<M: MagnetTerm, F: InternalField> Shooting<'_, M, F> {
+    /// The pre-stretched flat state (P = 0, λ0 = k): r = kR, z = 0, exactly. Built directly,
+    /// since at k = 1 the membrane is slack and the meridian direction is undefined.
+    fn flat_state(&self, grid: &[f64]) -> Equilibrium {
+        let k = self.k();
+        let mut xi = vec![1.0; self.meridian.field.len()];
+        let mut rec = Recorded::default();
+        for &radius in std::iter::once(&0.0).chain(grid.iter().filter(|&&g| g > 0.0)) {
+            self.meridian.field.at(radius, &mut xi);
+            let energy = self
+                .meridian
+                .membrane
+                .energy(&hmem_physics::Stretch::equibiaxial(k), &xi);
+            rec.radius.push(radius);
+            rec.r.push(k * radius);
+            rec.z.push(0.0);
+            rec.local.push(crate::inversion::Local {
+                l1: k,
+                l2: k,
+                cos: 1.0,
+                sin: 0.0,
+                energy,
+            });
+        }
+        Equilibrium {
+            pressure: 0.0,
+            pole_stretch: k,
+            pole_height: 0.0,
+            volume: 0.0,
+            fields: Fields::from_recorded(&rec),
+        }
+    }
+}
+
+/// Uniform reference grid of `n` points on [0, 1] (pole and rim included).
+pub fn uniform_grid(n: usize) -> Vec<f64> {
+    let n = n.max(2);
+    (0..n).map(|i| i as f64 / (n - 1) as f64).collect()
+}
+
+impl Equilibrium {
+    /// The state for −P: mirrored through the ring plane.
+    pub fn mirrored(self) -> Self {
+        Self {
+            pressure: -self.pressure,
+            pole_height: -self.pole_height,
+            volume: -self.volume,
+            fields: self.fields.mirrored(),
+            ..self
+        }
+    }
+}

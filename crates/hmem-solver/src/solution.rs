@@ -1,0 +1,109 @@
+//! An equilibrium state along the reference radius, and what is read off it.
+
+use crate::meridian::Recorded;
+
+/// The fields of one equilibrium on the reference radii `radius` (notes §2; stresses / G).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Fields {
+    pub radius: Vec<f64>,
+    pub r: Vec<f64>,
+    pub z: Vec<f64>,
+    pub phi: Vec<f64>,
+    pub lambda1: Vec<f64>,
+    pub lambda2: Vec<f64>,
+    pub lambda3: Vec<f64>,
+    /// Nominal stresses s_i = ∂W/∂λ_i.
+    pub s1: Vec<f64>,
+    pub s2: Vec<f64>,
+    /// True stresses σ_i = λ_i s_i.
+    pub sigma1: Vec<f64>,
+    pub sigma2: Vec<f64>,
+}
+
+impl Fields {
+    /// Builds the fields from a recorded shot, shifting z so that z(1) = 0.
+    pub(crate) fn from_recorded(rec: &Recorded) -> Self {
+        let z_rim = rec.z.last().copied().unwrap_or(0.0);
+        let mut f = Fields {
+            radius: rec.radius.clone(),
+            r: rec.r.clone(),
+            z: rec.z.iter().map(|z| z - z_rim).collect(),
+            ..Default::default()
+        };
+        for l in &rec.local {
+            let s = l.stretch();
+            f.phi.push(s.phi);
+            f.lambda1.push(s.l1);
+            f.lambda2.push(s.l2);
+            f.lambda3.push(s.l3());
+            f.s1.push(l.energy.d1);
+            f.s2.push(l.energy.d2);
+            f.sigma1.push(s.l1 * l.energy.d1);
+            f.sigma2.push(s.l2 * l.energy.d2);
+        }
+        f
+    }
+
+    /// Mirrors the state through the plane of the ring (z → −z, φ → −φ): the solution for −P.
+    pub(crate) fn mirrored(mut self) -> Self {
+        self.z.iter_mut().for_each(|z| *z = -*z);
+        self.phi.iter_mut().for_each(|p| *p = -*p);
+        self
+    }
+
+    /// Intervals of R where the hoop stress σ2 is negative (wrinkling, notes §6), with ends
+    /// interpolated linearly between grid points.
+    pub fn wrinkled(&self) -> Vec<[f64; 2]> {
+        let mut out = Vec::new();
+        let mut start = None;
+        let n = self.radius.len();
+        for i in 0..n {
+            let neg = self.sigma2[i] < 0.0;
+            match (neg, start) {
+                (true, None) => {
+                    start = Some(if i == 0 {
+                        self.radius[0]
+                    } else {
+                        self.crossing(i - 1, i)
+                    })
+                }
+                (false, Some(s)) => {
+                    out.push([s, self.crossing(i - 1, i)]);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            out.push([s, self.radius[n - 1]]);
+        }
+        out
+    }
+
+    fn crossing(&self, i: usize, j: usize) -> f64 {
+        let (a, b) = (self.sigma2[i], self.sigma2[j]);
+        let (ra, rb) = (self.radius[i], self.radius[j]);
+        ra + (rb - ra) * a / (a - b)
+    }
+}
+
+/// One equilibrium: scalars and fields.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Equilibrium {
+    pub pressure: f64,
+    pub pole_stretch: f64,
+    /// Height of the pole above the ring plane, / R0.
+    pub pole_height: f64,
+    /// Enclosed volume / R0³.
+    pub volume: f64,
+    pub fields: Fields,
+}
+
+/// The limit point (maximum pressure) of an equilibrium branch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitPoint {
+    pub pressure: f64,
+    pub pole_stretch: f64,
+    pub pole_height: f64,
+    pub volume: f64,
+}

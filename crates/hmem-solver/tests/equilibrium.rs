@@ -1,0 +1,138 @@
+//! Exact limits, residuals, convergence and reductions of the equilibrium solver.
+
+mod common;
+
+use common::{hyper, viscous, with_magnet};
+use hmem_physics::MagnetModel;
+use hmem_solver::{Control, solve};
+
+#[test]
+fn flat_state_at_zero_pressure_for_any_prestretch_and_model() {
+    for k in [1.0, 1.1, 1.5] {
+        let mut cases = vec![hyper(k, 0.0, 1e-8)];
+        for model in MagnetModel::ALL {
+            cases.push(with_magnet(hyper(k, 0.0, 1e-8), model, 0.3));
+        }
+        for problem in cases {
+            let rep = solve(&problem).unwrap();
+            let f = &rep.equilibrium.fields;
+            assert_eq!(rep.equilibrium.pole_stretch, k);
+            for i in 0..f.radius.len() {
+                assert!(f.z[i].abs() < 1e-14, "z = {} at k = {k}", f.z[i]);
+                assert!((f.lambda1[i] - k).abs() < 1e-13, "λ1 = {}", f.lambda1[i]);
+                assert!((f.lambda2[i] - k).abs() < 1e-13, "λ2 = {}", f.lambda2[i]);
+                assert!(f.phi[i].abs() < 1e-14);
+            }
+            assert_eq!(rep.equilibrium.pole_height, 0.0);
+        }
+    }
+}
+
+/// The two Euler–Lagrange equations of notes §4, checked on the output fields by
+/// 4th-order finite differences on a fine grid: the vertical one is algebraic (exact), the
+/// horizontal one has an O(h⁴) truncation.
+#[test]
+fn computed_fields_satisfy_the_equilibrium_equations() {
+    for (k, p) in [(1.0, 0.6), (1.0, 1.8), (1.1, 1.2)] {
+        let mut problem = hyper(k, p, 1e-11);
+        problem.output_points = 801;
+        let rep = solve(&problem).unwrap();
+        let f = &rep.equilibrium.fields;
+        let n = f.radius.len();
+        let h = f.radius[1] - f.radius[0];
+        let q: Vec<f64> = (0..n).map(|i| f.radius[i] * f.s1[i] * f.phi[i].cos()).collect();
+        let zp = |i: usize| f.lambda1[i] * f.phi[i].sin();
+        let mut worst: f64 = 0.0;
+        for i in 2..n - 2 {
+            // vertical: R s1 sin φ = −P r²/2
+            let v = f.radius[i] * f.s1[i] * f.phi[i].sin() + 0.5 * p * f.r[i] * f.r[i];
+            assert!(v.abs() < 1e-12, "vertical residual {v} at R = {}", f.radius[i]);
+            let dq = (q[i - 2] - 8.0 * q[i - 1] + 8.0 * q[i + 1] - q[i + 2]) / (12.0 * h);
+            let res = dq - (f.s2[i] + p * f.r[i] * zp(i));
+            worst = worst.max(res.abs());
+        }
+        assert!(worst < 1e-8, "horizontal residual {worst} at k = {k}, P = {p}");
+        // and the kinematics: r' = λ1 cos φ
+        for i in 2..n - 2 {
+            let dr = (f.r[i - 2] - 8.0 * f.r[i - 1] + 8.0 * f.r[i + 1] - f.r[i + 2]) / (12.0 * h);
+            assert!((dr - f.lambda1[i] * f.phi[i].cos()).abs() < 1e-8);
+        }
+        assert!((f.r[n - 1] - k).abs() < 1e-10, "rim radius {}", f.r[n - 1]);
+    }
+}
+
+#[test]
+fn pole_height_converges_at_the_rate_the_tolerance_sets() {
+    let reference = solve(&hyper(1.0, 0.9, 1e-13)).unwrap();
+    let h_ref = reference.equilibrium.pole_height;
+    let p_ref = reference.limit.pressure;
+    let mut errors = Vec::new();
+    for tol in [1e-5, 1e-7, 1e-9] {
+        let rep = solve(&hyper(1.0, 0.9, tol)).unwrap();
+        let e = (rep.equilibrium.pole_height - h_ref).abs() / h_ref;
+        let el = (rep.limit.pressure - p_ref).abs() / p_ref;
+        assert!(e < tol, "pole height error {e} at tolerance {tol}");
+        assert!(el < tol, "limit pressure error {el} at tolerance {tol}");
+        // The estimate is an upper bound, and not a wildly pessimistic one.
+        assert!(rep.error_estimate >= e, "estimate {} < error {e}", rep.error_estimate);
+        assert!(rep.error_estimate < 1e3 * tol.max(e));
+        errors.push(e);
+    }
+    // Observed order of the error in the tolerance (1 for tolerance-proportional control).
+    let order = (errors[0] / errors[2]).log10() / 4.0;
+    assert!((0.6..1.4).contains(&order), "order {order}, errors {errors:?}");
+}
+
+#[test]
+fn every_magnet_model_reduces_to_the_plain_membrane_at_zero_coupling() {
+    let plain = solve(&hyper(1.0, 0.6, 1e-10)).unwrap();
+    for model in MagnetModel::ALL {
+        let rep = solve(&with_magnet(hyper(1.0, 0.6, 1e-10), model, 0.0)).unwrap();
+        let d = (rep.equilibrium.pole_height - plain.equilibrium.pole_height).abs();
+        assert!(d < 1e-12, "{model}: {d}");
+        assert!((rep.limit.pressure - plain.limit.pressure).abs() < 1e-11);
+    }
+}
+
+#[test]
+fn unrelaxed_viscous_material_is_the_modulus_one_membrane() {
+    let plain = solve(&hyper(1.0, 0.6, 1e-10)).unwrap();
+    let mut p = hyper(1.0, 0.6, 1e-10);
+    p.material = viscous();
+    let rep = solve(&p).unwrap();
+    assert!((rep.equilibrium.pole_height - plain.equilibrium.pole_height).abs() < 1e-12);
+}
+
+#[test]
+fn displacement_control_inverts_load_control_through_the_limit_point() {
+    let load = solve(&hyper(1.0, 1.2, 1e-10)).unwrap();
+    let mut p = hyper(1.0, 0.0, 1e-10);
+    p.control = Control::PoleStretch(load.equilibrium.pole_stretch);
+    let disp = solve(&p).unwrap();
+    assert!((disp.equilibrium.pressure - 1.2).abs() < 1e-9);
+    // Past the fold: the pressure falls again and the shape overhangs the ring.
+    p.control = Control::PoleStretch(1.3 * load.limit.pole_stretch);
+    let past = solve(&p).unwrap();
+    assert!(past.equilibrium.pressure < load.limit.pressure);
+    let last = past.equilibrium.fields.phi.last().copied().unwrap();
+    assert!(last < -std::f64::consts::FRAC_PI_2, "rim angle {last}");
+}
+
+#[test]
+fn pressure_above_the_limit_is_a_typed_error() {
+    let err = solve(&hyper(1.0, 2.5, 1e-8)).unwrap_err();
+    assert!(matches!(
+        err,
+        hmem_solver::SolverError::AboveLimitPressure { .. }
+    ));
+    assert!(err.to_string().contains("limit pressure 1.879"), "{err}");
+}
+
+#[test]
+fn negative_pressure_mirrors_the_dome() {
+    let up = solve(&hyper(1.1, 0.7, 1e-9)).unwrap();
+    let down = solve(&hyper(1.1, -0.7, 1e-9)).unwrap();
+    assert_eq!(down.equilibrium.pole_height, -up.equilibrium.pole_height);
+    assert_eq!(down.equilibrium.pole_stretch, up.equilibrium.pole_stretch);
+}
+
