@@ -23,6 +23,10 @@ pub trait MagnetTerm: Copy + Send + Sync + fmt::Debug + 'static {
     const ROTATES: bool;
     /// Adds this term's energy and derivatives to `d`.
     fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs);
+    /// The signed coupling (κ or m; 0 for no field).
+    fn coupling(&self) -> f64;
+    /// The same model at another coupling (a field that varies in time).
+    fn with_coupling(self, c: f64) -> Self;
 }
 
 /// No applied field.
@@ -33,6 +37,12 @@ impl MagnetTerm for NoField {
     const ROTATES: bool = false;
     #[inline(always)]
     fn add_to(&self, _: &Stretch, _: &mut EnergyDerivs) {}
+    fn coupling(&self) -> f64 {
+        0.0
+    }
+    fn with_coupling(self, _: f64) -> Self {
+        self
+    }
 }
 
 /// The paper's printed form `W = (κ/2) λ3²`: s1 gains −κ λ1⁻³ λ2⁻², s2 gains −κ λ1⁻² λ2⁻³.
@@ -43,6 +53,12 @@ pub struct Qu2024 {
 
 impl MagnetTerm for Qu2024 {
     const ROTATES: bool = false;
+    fn coupling(&self) -> f64 {
+        self.kappa
+    }
+    fn with_coupling(self, c: f64) -> Self {
+        Self { kappa: c }
+    }
     #[inline]
     fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
         // (κ/2) λ1⁻² λ2⁻² is the `c` part of the neo-Hookean form, with the "−3" removed.
@@ -60,6 +76,12 @@ pub struct Zhao2019 {
 
 impl MagnetTerm for Zhao2019 {
     const ROTATES: bool = true;
+    fn coupling(&self) -> f64 {
+        self.m
+    }
+    fn with_coupling(self, c: f64) -> Self {
+        Self { m: c }
+    }
     #[inline]
     fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
         let (sin, cos) = s.phi.sin_cos();
@@ -90,6 +112,12 @@ pub struct Yan2023 {
 
 impl MagnetTerm for Yan2023 {
     const ROTATES: bool = true;
+    fn coupling(&self) -> f64 {
+        self.m
+    }
+    fn with_coupling(self, c: f64) -> Self {
+        Self { m: c }
+    }
     #[inline]
     fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
         let (sin, cos) = s.phi.sin_cos();

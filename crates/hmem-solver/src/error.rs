@@ -36,6 +36,10 @@ pub enum SolverError {
         pressure: f64,
         at_radius: f64,
     },
+    #[error("loading program: {0}")]
+    Program(String),
+    #[error("the creep history stalled at t = {time}: {reason}")]
+    HistoryStalled { time: f64, reason: String },
     #[error("root finding for {what} did not converge in {evaluations} shots")]
     NoConvergence {
         what: &'static str,

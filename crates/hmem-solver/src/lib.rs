@@ -3,9 +3,13 @@
 
 pub mod error;
 pub mod field;
+pub mod history;
 pub mod inversion;
 pub mod meridian;
+pub mod paper;
 pub mod problem;
+pub mod program;
+pub mod radial;
 pub mod rk;
 pub mod roots;
 pub mod shooting;
@@ -15,6 +19,8 @@ pub mod sphere;
 pub use error::SolverError;
 pub use field::{InternalField, Unrelaxed};
 pub use meridian::{Meridian, RimState};
-pub use problem::{Control, Curve, CurvePoint, Magnet, Problem, Report, curve, solve};
+pub use history::{History, HistoryPoint, HistorySpec, Instability, Method};
+pub use problem::{Control, Curve, CurvePoint, Magnet, Problem, Report, curve, history, solve};
+pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};
 pub use solution::{Equilibrium, Fields, LimitPoint};

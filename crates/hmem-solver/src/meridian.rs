@@ -207,12 +207,14 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             }
             Some(out)
         };
-        // r, Q and their derivatives scale with R near the pole; z, v are quadratures.
+        // The steps are controlled on the state alone (as in the plain shot), not on the
+        // sensitivities: they only steer Newton and locate the fold, where an error of
+        // O(tol) moves the limit pressure by O(tol²).
         let tolerances = Tolerances {
             rtol: tol,
             atol: |x: f64| {
-                let (a, b) = (tol * x, QUADRATURE_ATOL * tol);
-                [a, a, b, b, a, a, b, b, a, a, b, b]
+                let (a, b, free) = (tol * x, QUADRATURE_ATOL * tol, f64::INFINITY);
+                [a, a, b, b, free, free, free, free, free, free, free, free]
             },
         };
         let y1 = integrate(rhs, rs, y0, 1.0, first_step(tol), tolerances, &[], |_, _| {}, stats)

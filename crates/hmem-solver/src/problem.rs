@@ -103,6 +103,32 @@ macro_rules! with_membrane {
     }};
 }
 
+/// Calls `$body` with `$t` bound to the scene's magnet term.
+macro_rules! with_magnet_term {
+    ($problem:expr, $t:ident => $body:expr) => {{
+        match $problem.magnet {
+            None => {
+                let $t = NoField;
+                $body
+            }
+            Some(Magnet { model, coupling }) => match model {
+                MagnetModel::Qu2024 => {
+                    let $t = Qu2024 { kappa: coupling };
+                    $body
+                }
+                MagnetModel::Zhao2019 => {
+                    let $t = Zhao2019 { m: coupling };
+                    $body
+                }
+                MagnetModel::Yan2023 => {
+                    let $t = Yan2023 { m: coupling };
+                    $body
+                }
+            },
+        }
+    }};
+}
+
 /// Solves the problem at t = 0 (ξ ≡ 1), with its limit point and an error estimate.
 pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
     with_membrane!(problem, m => solve_with(problem, &m))
@@ -211,4 +237,45 @@ fn curve_with<M: MagnetTerm>(
         });
     }
     Ok(Curve { points, limit })
+}
+
+/// Runs the creep history of `problem` (its control must be a pressure; `spec.pressure` is
+/// the pressure program). `progress` is called with the time of every attempted step.
+pub fn history(
+    problem: &Problem,
+    spec: &crate::history::HistorySpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<crate::history::History, SolverError> {
+    if spec.pressure.values().any(|p| p < 0.0) {
+        return Err(SolverError::Program(
+            "creep histories need P >= 0 at all times (mirror the scene for suction)".into(),
+        ));
+    }
+    if let crate::history::Method::Qu2024 {
+        time_step,
+        radial_steps,
+    } = spec.method
+    {
+        return with_magnet_term!(problem, magnet => crate::paper::PaperMethod {
+            prestretch: problem.prestretch,
+            material: &problem.material,
+            magnet,
+            spec,
+            time_step,
+            radial_steps,
+            tol: problem.tolerance,
+            grid: &uniform_grid(problem.output_points),
+        }
+        .run(progress));
+    }
+    let grid = uniform_grid(problem.output_points);
+    with_magnet_term!(problem, magnet => crate::history::Creep {
+        prestretch: problem.prestretch,
+        material: &problem.material,
+        magnet,
+        spec,
+        tol: problem.tolerance,
+        grid: &grid,
+    }
+    .run(progress))
 }

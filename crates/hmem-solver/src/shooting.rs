@@ -141,8 +141,16 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
     /// The robust fallback of [`Self::pressure_at`]: bracket from P = 0, then Brent.
     fn pressure_at_bracketed(&self, l0: f64, hint: Option<f64>) -> Result<f64, SolverError> {
         let k = self.k();
-        // At P = 0 the shot is the flat state r = λ0 R, so the miss is λ0 − k > 0.
-        let (mut lo, mut flo) = (0.0, l0 - k);
+        // At P = 0 the shot stays flat; for an unrelaxed membrane r = λ0 R and the miss is
+        // λ0 − k > 0 (a creeping one needs a shot: its natural flat state has moved).
+        let flat = if self.meridian.field.is_empty() { l0 - k } else { self.miss(l0, 0.0) };
+        let (mut lo, mut flo) = (0.0, flat);
+        if flo <= 0.0 {
+            return Err(SolverError::NoPressure {
+                pole_stretch: l0,
+                tried: 0.0,
+            });
+        }
         let mut hi = hint.filter(|h| *h > 0.0).unwrap_or(0.5 * (l0 - k).min(1.0) + 1e-3);
         let mut fhi = self.miss(l0, hi);
         let mut tries = 0;
@@ -179,10 +187,55 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
     /// The limit point: the maximum of P(λ0) on the branch that starts from the flat state,
     /// where ∂r(1)/∂λ0 = 0 at fixed P (the shooting map folds).
     pub fn limit_point(&self) -> Result<LimitPoint, SolverError> {
+        self.limit_point_near(None, None)
+    }
+
+    /// The limit point, searched first in a bracket around `near` (the fold of a neighbouring
+    /// branch, e.g. the previous time step), then by a scan upwards from `stable`, a pole
+    /// stretch on the stable side of the fold (default: the flat state λ0 = k).
+    pub fn limit_point_near(
+        &self,
+        near: Option<&LimitPoint>,
+        stable: Option<f64>,
+    ) -> Result<LimitPoint, SolverError> {
+        if let Some(near) = near {
+            if let Some(found) = self.limit_point_bracketed_near(near) {
+                return found;
+            }
+        }
+        self.limit_point_scan(stable)
+    }
+
+    fn limit_point_bracketed_near(&self, near: &LimitPoint) -> Option<Result<LimitPoint, SolverError>> {
         let k = self.k();
+        let mut d = 0.02 * (near.pole_stretch - k);
+        let hint = Some(near.pressure);
+        for _ in 0..4 {
+            let a = (near.pole_stretch - d).max(k + 1e-6);
+            let b = near.pole_stretch + d;
+            let (pa, sa) = self.pressure_at_with_slope(a, hint).ok()?;
+            let (pb, sb) = self.pressure_at_with_slope(b, Some(pa)).ok()?;
+            if sa > 0.0 && sb <= 0.0 {
+                return Some(self.limit_point_between((a, pa, sa), (b, pb, sb)));
+            }
+            d *= 3.0;
+        }
+        None
+    }
+
+    fn limit_point_scan(&self, stable: Option<f64>) -> Result<LimitPoint, SolverError> {
+        let stable = stable.filter(|&s| s > self.k());
+        let k = stable.unwrap_or(self.k());
         let steps = [0.1, 0.3, 0.6, 1.0, 1.5, 2.2, 3.0, 4.0, 5.5, 7.5, 10.0];
         let mut prev: Option<(f64, f64, f64)> = None; // (λ0, P, slope)
         let mut hint = None;
+        if let Some(s) = stable {
+            let (p, slope) = self.pressure_at_with_slope(s, None)?;
+            if slope > 0.0 {
+                prev = Some((s, p, slope));
+                hint = Some(p);
+            }
+        }
         let mut bracket = None;
         for &d in &steps {
             let l0 = k + d;
@@ -199,15 +252,24 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
                 max_pole_stretch: k + steps[steps.len() - 1],
             });
         };
-        let (a, fa, pa) = match before {
-            Some((l, p, s)) => (l, s, p),
+        let before = match before {
+            Some(b) => b,
             None => {
                 // Folds before the first scan point: start just off the flat state.
                 let l = k + 1e-3;
                 let (p, s) = self.pressure_at_with_slope(l, None)?;
-                (l, s, p)
+                (l, p, s)
             }
         };
+        self.limit_point_between(before, after)
+    }
+
+    /// The fold between `(λ0, P, ∂r/∂λ0)` points with slopes of opposite signs.
+    fn limit_point_between(
+        &self,
+        (a, pa, fa): (f64, f64, f64),
+        after: (f64, f64, f64),
+    ) -> Result<LimitPoint, SolverError> {
         let hint = std::cell::Cell::new(Some(0.5 * (pa + after.1)));
         let failed = std::cell::Cell::new(None);
         let (l0, _) = brent_root(
@@ -302,7 +364,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         let lim = match limit {
             Some(l) => l,
             None => {
-                computed = self.limit_point()?;
+                computed = self.limit_point_near(None, hint)?;
                 &computed
             }
         };

@@ -8,8 +8,11 @@ use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
 /// Estimated pressure at pole stretch `l0`.
 pub fn pressure<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64) -> f64 {
-    let xi = vec![1.0; m.material.n_internal()];
-    let s = m.energy(&Stretch::equibiaxial(l0), &xi).d1;
+    pressure_with(m, &vec![1.0; m.material.n_internal()], k, l0)
+}
+
+fn pressure_with<M: MagnetTerm>(m: &Membrane<M>, xi: &[f64], k: f64, l0: f64) -> f64 {
+    let s = m.energy(&Stretch::equibiaxial(l0), xi).d1;
     let theta = half_angle(k / l0);
     let rho = l0 / theta;
     (2.0 * s / (l0 * rho)).max(1e-6)
@@ -17,23 +20,22 @@ pub fn pressure<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64) -> f64 {
 
 /// Estimated pole stretch at pressure `p` (on the rising part of the estimate).
 pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
-    // Bisection on the rising part of the estimate, up to its own maximum.
-    let (mut lo, mut hi) = (k * (1.0 + 1e-9), 4.0 * k);
-    let mut best = hi;
-    let mut pbest = f64::NEG_INFINITY;
-    for i in 1..=40 {
-        let l = k + (hi - k) * i as f64 / 40.0;
+    // Coarse scan for the estimate's own maximum, then bisection on the rising part.
+    let xi = vec![1.0; m.material.n_internal()];
+    let pressure = |m, k, l| pressure_with(m, &xi, k, l);
+    let (mut best, mut pbest) = (2.0 * k, f64::NEG_INFINITY);
+    for i in 1..=16 {
+        let l = k * (1.0 + 0.1 * i as f64);
         let q = pressure(m, k, l);
         if q > pbest {
-            pbest = q;
-            best = l;
+            (best, pbest) = (l, q);
         }
     }
     if p >= pbest {
         return best;
     }
-    hi = best;
-    for _ in 0..50 {
+    let (mut lo, mut hi) = (k * (1.0 + 1e-9), best);
+    for _ in 0..30 {
         let mid = 0.5 * (lo + hi);
         if pressure(m, k, mid) < p {
             lo = mid;
@@ -44,16 +46,39 @@ pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// θ in (0, π) with sin θ / θ = q, q in (0, 1).
+/// θ in (0, π) with sin θ / θ = q, q in (0, 1): Newton from the small-angle series
+/// sin θ/θ ≈ 1 − θ²/6, safeguarded by bisection.
 fn half_angle(q: f64) -> f64 {
-    let (mut lo, mut hi) = (1e-12, std::f64::consts::PI);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if mid.sin() / mid > q {
-            lo = mid;
+    let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
+    let mut t = (6.0 * (1.0 - q)).sqrt().clamp(1e-8, 3.0);
+    for _ in 0..50 {
+        let (sin, cos) = t.sin_cos();
+        let g = sin / t - q; // decreasing in θ
+        if g > 0.0 {
+            lo = t;
         } else {
-            hi = mid;
+            hi = t;
+        }
+        let dg = (t * cos - sin) / (t * t);
+        let mut next = t - g / dg;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - t).abs() < 1e-12 {
+            return next;
+        }
+        t = next;
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn half_angle_inverts_sinc() {
+        for q in [0.999_999, 0.9, 0.5, 0.1, 0.01] {
+            let t = super::half_angle(q);
+            assert!((t.sin() / t - q).abs() < 1e-10, "{q}: {t}");
         }
     }
-    0.5 * (lo + hi)
 }

@@ -1,0 +1,152 @@
+//! The radial representation of the internal variables ξ(R) (notes §5).
+//!
+//! ξ is even in R at the pole, so it is represented as a polynomial in s = R² through its
+//! values at the N + 1 Chebyshev–Lobatto points of s ∈ [0, 1], and evaluated anywhere by the
+//! barycentric formula (stable, O(N) per point). For the smooth fields of a membrane this
+//! converges spectrally, so a few dozen nodes reach tolerances a uniform grid needs
+//! thousands for.
+
+use crate::field::InternalField;
+
+/// Chebyshev–Lobatto nodes in s = R² and their barycentric weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nodes {
+    /// Reference radii R_j = √s_j, increasing from the pole (0) to the rim (1).
+    pub radius: Vec<f64>,
+    s: Vec<f64>,
+    weight: Vec<f64>,
+}
+
+impl Nodes {
+    /// `n + 1` nodes (n ≥ 1).
+    pub fn new(n: usize) -> Self {
+        let n = n.max(1);
+        let pi = std::f64::consts::PI;
+        // s_j = (1 − cos(jπ/n))/2, increasing.
+        let s: Vec<f64> = (0..=n)
+            .map(|j| 0.5 * (1.0 - (j as f64 * pi / n as f64).cos()))
+            .collect();
+        let weight = (0..=n)
+            .map(|j| {
+                let w = if j % 2 == 0 { 1.0 } else { -1.0 };
+                if j == 0 || j == n { 0.5 * w } else { w }
+            })
+            .collect();
+        Self {
+            radius: s.iter().map(|s| s.sqrt()).collect(),
+            s,
+            weight,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty()
+    }
+
+    /// Interpolates `values` (node-major, `width` per node) at radius `r` into `out`.
+    pub fn interpolate(&self, values: &[f64], width: usize, r: f64, out: &mut [f64]) {
+        let s = r * r;
+        let mut den = 0.0;
+        out.fill(0.0);
+        for (j, (&sj, &wj)) in self.s.iter().zip(&self.weight).enumerate() {
+            let d = s - sj;
+            if d == 0.0 {
+                out.copy_from_slice(&values[j * width..(j + 1) * width]);
+                return;
+            }
+            let c = wj / d;
+            den += c;
+            for (o, v) in out.iter_mut().zip(&values[j * width..(j + 1) * width]) {
+                *o += c * v;
+            }
+        }
+        out.iter_mut().for_each(|o| *o /= den);
+    }
+
+    /// Chebyshev coefficients of nodal values (one component), by the O(N²) cosine sum;
+    /// used once per scene to choose N.
+    pub fn coefficients(&self, values: &[f64]) -> Vec<f64> {
+        let n = self.len() - 1;
+        let pi = std::f64::consts::PI;
+        (0..=n)
+            .map(|k| {
+                let mut c = 0.0;
+                for (j, v) in values.iter().enumerate() {
+                    let w = if j == 0 || j == n { 0.5 } else { 1.0 };
+                    // node j sits at x = −cos(jπ/n) (s increasing), T_k(x) = (−1)^k cos(kjπ/n)
+                    let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                    c += w * v * sign * (k as f64 * j as f64 * pi / n as f64).cos();
+                }
+                let scale = if k == 0 || k == n { 1.0 } else { 2.0 };
+                scale * c / n as f64
+            })
+            .collect()
+    }
+}
+
+/// ξ at the nodes, as an [`InternalField`].
+#[derive(Clone, Debug)]
+pub struct NodalField<'a> {
+    pub nodes: &'a Nodes,
+    /// Node-major values, `width` per node.
+    pub values: &'a [f64],
+    pub width: usize,
+}
+
+impl InternalField for NodalField<'_> {
+    fn len(&self) -> usize {
+        self.width
+    }
+    #[inline]
+    fn at(&self, radius: f64, xi: &mut [f64]) {
+        self.nodes.interpolate(self.values, self.width, radius, xi);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_converges_spectrally_for_a_smooth_even_field() {
+        let f = |r: f64| 1.0 + 0.3 * (2.0 * r * r).sin() / (1.0 + r * r);
+        let mut errors = Vec::new();
+        for n in [4, 8, 16] {
+            let nodes = Nodes::new(n);
+            let vals: Vec<f64> = nodes.radius.iter().map(|&r| f(r)).collect();
+            let mut worst: f64 = 0.0;
+            for i in 0..=200 {
+                let r = i as f64 / 200.0;
+                let mut out = [0.0];
+                nodes.interpolate(&vals, 1, r, &mut out);
+                worst = worst.max((out[0] - f(r)).abs());
+            }
+            errors.push(worst);
+        }
+        assert!(errors[2] < 1e-12, "{errors:?}");
+        assert!(errors[1] < 1e-2 * errors[0], "{errors:?}");
+    }
+
+    #[test]
+    fn coefficients_of_a_chebyshev_polynomial() {
+        let nodes = Nodes::new(8);
+        // T_3(x) with x = 2s − 1
+        let vals: Vec<f64> = nodes
+            .radius
+            .iter()
+            .map(|&r| {
+                let x = 2.0 * r * r - 1.0;
+                4.0 * x * x * x - 3.0 * x
+            })
+            .collect();
+        let c = nodes.coefficients(&vals);
+        for (k, ck) in c.iter().enumerate() {
+            let want = if k == 3 { 1.0 } else { 0.0 };
+            assert!((ck - want).abs() < 1e-13, "c{k} = {ck}");
+        }
+    }
+}
