@@ -1,0 +1,207 @@
+//! Creep histories: exact limits, the second law, convergence and hard cases (issue 3).
+
+mod common;
+
+use common::{hyper, viscous, with_magnet};
+use hmem_physics::{MagnetModel, Material, MaxwellBranch};
+use hmem_solver::{History, HistorySpec, Method, Problem, Program, history, solve};
+
+fn creep(p: f64, end: f64, tol: f64) -> (Problem, HistorySpec) {
+    let mut problem = hyper(1.0, p, tol);
+    problem.material = viscous();
+    problem.output_points = 41;
+    let spec = HistorySpec {
+        end,
+        outputs: vec![end],
+        pressure: Program::constant(p),
+        coupling: None,
+        method: Method::Adaptive,
+    };
+    (problem, spec)
+}
+
+fn run(problem: &Problem, spec: &HistorySpec) -> History {
+    history(problem, spec, &mut |_| {}).unwrap()
+}
+
+#[test]
+fn initial_state_is_the_modulus_one_membrane_and_the_long_time_state_the_spring_alone() {
+    let (problem, mut spec) = creep(0.8, 200.0, 1e-8);
+    spec.outputs = vec![0.0, 200.0];
+    let h = run(&problem, &spec);
+    let first = &h.points[0];
+    let elastic = solve(&hyper(1.0, 0.8, 1e-10)).unwrap();
+    assert!((first.pole_height - elastic.equilibrium.pole_height).abs() < 1e-8);
+    assert!((first.limit_pressure - elastic.limit.pressure).abs() < 1e-8);
+    // W = ga W_nh: the relaxed membrane at P is the modulus-one membrane at P / ga.
+    let relaxed = solve(&hyper(1.0, 0.8 / 0.5, 1e-10)).unwrap();
+    let last = h.final_point().unwrap();
+    assert_eq!(last.time, 200.0);
+    let d = (last.pole_height - relaxed.equilibrium.pole_height).abs();
+    assert!(d < 1e-7, "t = 200: {} vs relaxed {}", last.pole_height, relaxed.equilibrium.pole_height);
+    // (Its limit pressure is not the spring's: the relaxed branch still resists any change
+    // of shape with ξ frozen, so only the state itself is compared.)
+    assert!(h.instability.is_none());
+    assert_eq!(h.snapshot_times, vec![0.0, 200.0]);
+}
+
+/// Flat, pre-stretched (k > 1), unloaded: ξ1 = ξ2 = ξ(t) with v = (ξ/k)² solving
+/// dv/dt = (1 − v³)/3 (notes §5 with λ1 = λ2 = k), i.e. F(v) − F(1/k²) = t/3 with
+/// F(v) = ln((v² + v + 1)/(v − 1)²)/6 + atan((2v + 1)/√3)/√3. The meridional stress is then
+/// s1 = ga (k − k⁻⁵) + gb (k/ξ² − ξ⁴/k⁵).
+#[test]
+fn unloaded_prestretched_membrane_relaxes_as_the_closed_form_says() {
+    let k: f64 = 1.3;
+    let f = |v: f64| {
+        ((v * v + v + 1.0) / ((v - 1.0) * (v - 1.0))).ln() / 6.0
+            + ((2.0 * v + 1.0) / 3f64.sqrt()).atan() / 3f64.sqrt()
+    };
+    let (mut problem, mut spec) = creep(0.0, 6.0, 1e-9);
+    problem.prestretch = k;
+    spec.outputs = vec![0.5, 2.0, 6.0];
+    let h = run(&problem, &spec);
+    for (t, state) in h.snapshot_times.iter().zip(&h.snapshots) {
+        // Solve F(v) = F(1/k²) + t/3 for v in (1/k², 1) by bisection.
+        let target = f(1.0 / (k * k)) + t / 3.0;
+        let (mut lo, mut hi) = (1.0 / (k * k), 1.0 - 1e-15);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < target { lo = mid } else { hi = mid }
+        }
+        let xi = k * (0.5 * (lo + hi)).sqrt();
+        let s1 = 0.5 * (k - k.powi(-5)) + 0.5 * (k / (xi * xi) - xi.powi(4) / k.powi(5));
+        let fl = &state.fields;
+        for i in 0..fl.radius.len() {
+            assert!(fl.z[i].abs() < 1e-14 && (fl.lambda1[i] - k).abs() < 1e-13);
+            assert!((fl.s1[i] - s1).abs() < 1e-8, "t = {t}: s1 = {} vs {s1}", fl.s1[i]);
+            assert!((fl.s2[i] - s1).abs() < 1e-8);
+        }
+    }
+}
+
+#[test]
+fn dissipation_is_non_negative_at_every_accepted_step() {
+    for (p, model, c) in [(0.8, None, 0.0), (0.6, Some(MagnetModel::Zhao2019), -0.3), (0.6, Some(MagnetModel::Qu2024), 0.2)] {
+        let (mut problem, spec) = creep(p, 20.0, 1e-6);
+        if let Some(model) = model {
+            problem = with_magnet(problem, model, c);
+        }
+        let h = run(&problem, &spec);
+        assert!(h.points.len() > 5);
+        for pt in &h.points[1..] {
+            assert!(pt.min_dissipation_rate >= 0.0, "D = {} at t = {}", pt.min_dissipation_rate, pt.time);
+        }
+        assert!(h.points[1].min_dissipation_rate > 0.0, "creep must dissipate");
+    }
+}
+
+#[test]
+fn pole_height_and_instability_time_converge_with_the_tolerance() {
+    let (pr, sp) = creep(0.8, 10.0, 1e-10);
+    let reference = run(&pr, &sp).final_point().unwrap().pole_height;
+    let (pr, sp) = creep(1.0, 40.0, 1e-10);
+    let tc_ref = run(&pr, &sp).instability.unwrap().time;
+    let mut errors = Vec::new();
+    let mut tc_errors = Vec::new();
+    for tol in [1e-4, 1e-6, 1e-8] {
+        let (pr, sp) = creep(0.8, 10.0, tol);
+        let e = (run(&pr, &sp).final_point().unwrap().pole_height - reference).abs() / reference;
+        assert!(e < tol, "pole height error {e} at tolerance {tol}");
+        errors.push(e);
+        let (pr, sp) = creep(1.0, 40.0, tol);
+        let tc = run(&pr, &sp).instability.expect("P = 1 loses equilibrium").time;
+        let et = (tc - tc_ref).abs() / tc_ref;
+        assert!(et < tol, "t_c error {et} at tolerance {tol}");
+        tc_errors.push(et);
+    }
+    let order = (errors[0] / errors[2]).log10() / 4.0;
+    assert!(order > 0.6, "order of the pole height error in the tolerance: {order}, {errors:?}");
+    assert!((tc_ref - 12.7467).abs() < 1e-3, "t_c = {tc_ref}");
+}
+
+#[test]
+fn paper_method_agrees_with_the_default_as_its_steps_shrink() {
+    let (pr, sp) = creep(0.8, 10.0, 1e-9);
+    let reference = run(&pr, &sp).final_point().unwrap().pole_height;
+    let mut errors = Vec::new();
+    for (dt, n) in [(0.2, 50), (0.1, 100), (0.05, 200)] {
+        let (pr, mut sp) = creep(0.8, 10.0, 1e-9);
+        sp.method = Method::Qu2024 { time_step: dt, radial_steps: n };
+        let h = run(&pr, &sp);
+        errors.push((h.final_point().unwrap().pole_height - reference).abs());
+    }
+    // Second order in Δt and in the radial step (both halved each time).
+    for w in errors.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((3.0..5.5).contains(&ratio), "error ratio {ratio}: {errors:?}");
+    }
+    // And the paper's instability time brackets ours within its step.
+    let (pr, mut sp) = creep(1.0, 40.0, 1e-8);
+    let tc = run(&pr, &sp).instability.unwrap().time;
+    sp.method = Method::Qu2024 { time_step: 0.05, radial_steps: 100 };
+    let paper = run(&pr, &sp).instability.unwrap().time;
+    assert!((paper - tc).abs() < 0.1, "paper {paper} vs {tc}");
+}
+
+#[test]
+fn pressure_above_the_instantaneous_limit_fails_at_t_zero() {
+    let (pr, sp) = creep(2.0, 10.0, 1e-6);
+    let h = run(&pr, &sp);
+    let i = h.instability.expect("no equilibrium at t = 0");
+    assert_eq!(i.time, 0.0);
+    assert!((i.state.pressure - 1.8791734).abs() < 1e-5, "fold at {}", i.state.pressure);
+}
+
+/// Each hard case ends with a converged answer or a typed error: never a hang, NaN or panic.
+fn settles(problem: &Problem, spec: &HistorySpec) {
+    match history(problem, spec, &mut |_| {}) {
+        Ok(h) => {
+            for pt in &h.points {
+                assert!(pt.pole_height.is_finite() && pt.limit_pressure.is_finite(), "{pt:?}");
+            }
+            assert!(h.instability.is_some() || h.final_point().unwrap().time == spec.end);
+        }
+        Err(e) => assert!(!e.to_string().is_empty()),
+    }
+}
+
+#[test]
+fn hard_cases_settle() {
+    let long_limit = 0.5 * 1.879_173_468_756;
+    let (pr, sp) = creep(long_limit - 1e-3, 200.0, 1e-6);
+    let h = run(&pr, &sp);
+    assert!(h.instability.is_none(), "P just below the long-time limit stays in equilibrium");
+    settles(&creep(1e-6, 40.0, 1e-6).0, &creep(1e-6, 40.0, 1e-6).1);
+    let (mut pr, sp) = creep(0.9, 40.0, 1e-6);
+    pr.prestretch = 1.5;
+    settles(&pr, &sp);
+    let (mut pr, sp) = creep(0.3, 40.0, 1e-6);
+    pr.material = Material::with_branches(vec![MaxwellBranch { fraction: 0.95, relaxation_time: 1.0 }]).unwrap();
+    settles(&pr, &sp);
+    for model in MagnetModel::ALL {
+        for c in [-0.8, 0.8] {
+            let (pr, sp) = creep(0.6, 20.0, 1e-6);
+            settles(&with_magnet(pr, model, c), &sp);
+        }
+    }
+    let (pr, sp) = creep(0.8, 1000.0, 1e-6);
+    settles(&pr, &sp);
+    let (pr, sp) = creep(0.8, 5.0, 1e-12);
+    settles(&pr, &sp);
+}
+
+#[test]
+fn loading_programs_drive_the_history() {
+    // Ramp the pressure from 0 to 0.8 over t in [0, 2], hold; same end state as a step load
+    // only after relaxation, but the ramp never exceeds the step's deflection early on.
+    let (pr, mut sp) = creep(0.8, 6.0, 1e-6);
+    sp.pressure = Program::new(vec![(0.0, 0.0), (2.0, 0.8)]).unwrap();
+    sp.outputs = vec![1.0, 2.0, 6.0];
+    let h = run(&pr, &sp);
+    assert!(h.points.iter().any(|p| (p.time - 2.0).abs() < 1e-12), "lands on the breakpoint");
+    let at1 = h.points.iter().find(|p| (p.time - 1.0).abs() < 1e-12).unwrap();
+    assert!((at1.pressure - 0.4).abs() < 1e-12);
+    let (pr, sp) = creep(0.8, 6.0, 1e-6);
+    let step = run(&pr, &sp);
+    assert!(h.final_point().unwrap().pole_height < step.final_point().unwrap().pole_height);
+}
