@@ -1,0 +1,19 @@
+//! Scene files in, result files out, for the hmem solver.
+//!
+//! - [`scene`]: the JSON scene format (docs/scene.md) as serde structs;
+//! - [`validate`]: semantic checks, [`Scene::to_problem`] builds a solver `Problem`;
+//! - [`units`]: the one place physical units (T, Pa) become non-dimensional;
+//! - [`result`]: the summary object and the JSON / CSV result writers;
+//! - [`error`]: [`IoError`], whose scene errors carry the JSON path of the field at fault.
+//!
+//! The solver knows nothing of JSON; this crate knows nothing of how the solver works.
+
+pub mod error;
+pub mod result;
+pub mod scene;
+pub mod units;
+pub mod validate;
+
+pub use error::{IoError, SceneError};
+pub use result::{summary, write_curve, write_result};
+pub use scene::{BranchSpec, MagnetSpec, MaterialSpec, Scene, TimeSpec, load_scene, parse_scene};

@@ -1,0 +1,355 @@
+//! Every way a scene can be wrong gives an error at the JSON path of the field at fault,
+//! with a message that says what is wrong.
+
+use hmem_io::{IoError, parse_scene};
+use hmem_physics::MagnetModel;
+use hmem_solver::Control;
+
+/// The error for `json`, parsing and validating; panics if the scene is accepted.
+fn error(json: &str) -> IoError {
+    match parse_scene(json).and_then(|s| s.to_problem()) {
+        Ok(p) => panic!("scene accepted: {json}\n{p:?}"),
+        Err(e) => e,
+    }
+}
+
+#[track_caller]
+fn assert_error(json: &str, path: &str, message: &str) {
+    let e = error(json);
+    assert_eq!(e.json_path(), Some(path), "path of: {e}");
+    let text = e.message().unwrap_or_default();
+    assert!(text.contains(message), "message {text:?} lacks {message:?}");
+    // The displayed error names the path too.
+    let shown = e.to_string();
+    let want = if path.is_empty() {
+        "at top level: ".to_string()
+    } else {
+        format!("at `{path}`: ")
+    };
+    assert!(shown.starts_with(&want), "{shown}");
+}
+
+#[test]
+fn a_scene_with_every_key_is_accepted() {
+    // The bad scenes below each break one thing of scenes like this one.
+    let scene = parse_scene(
+        r#"{
+            "title": "all keys", "prestretch": 1.1, "pressure": -0.3,
+            "material": { "maxwell": [ { "fraction": 0.25, "relaxation_time": 2.0 },
+                                       { "fraction": 0.75, "relaxation_time": 0.5 } ],
+                          "shear_modulus": 3e5 },
+            "magnet": { "model": "yan2023", "remanence": 0.143, "applied_field": -0.1 },
+            "tolerance": 1e-6, "output_points": 11
+        }"#,
+    )
+    .unwrap();
+    let p = scene.to_problem().unwrap();
+    assert_eq!(p.control, Control::Pressure(-0.3));
+    assert_eq!(p.prestretch, 1.1);
+    assert_eq!(p.material.branches().len(), 2);
+    assert_eq!(p.output_points, 11);
+    let m = p.magnet.unwrap();
+    assert_eq!(m.model, MagnetModel::Yan2023);
+    let want = 0.143 * -0.1 / (4e-7 * std::f64::consts::PI * 3e5);
+    assert!(
+        (m.coupling - want).abs() < 1e-12 * want.abs(),
+        "{}",
+        m.coupling
+    );
+}
+
+#[test]
+fn defaults_fill_what_is_left_out() {
+    let p = parse_scene(r#"{"pole_stretch": 1.2}"#)
+        .unwrap()
+        .to_problem()
+        .unwrap();
+    assert_eq!(p.prestretch, 1.0);
+    assert_eq!(p.control, Control::PoleStretch(1.2));
+    assert_eq!(p.tolerance, 1e-8);
+    assert_eq!(p.output_points, 101);
+    assert_eq!(p.magnet, None);
+    assert_eq!(p.material, hmem_physics::Material::hyperelastic());
+}
+
+#[test]
+fn unknown_key_at_top_level() {
+    assert_error(
+        r#"{"pressure": 0.6, "presure": 0.7}"#,
+        "presure",
+        "unknown field `presure`, expected one of `title`, `prestretch`, `pressure`",
+    );
+}
+
+#[test]
+fn unknown_key_nested() {
+    assert_error(
+        r#"{"pressure": 0.6,
+            "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": 1, "tau": 2}]}}"#,
+        "material.maxwell[0].tau",
+        "unknown field `tau`, expected `fraction` or `relaxation_time`",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "magnet": {"model": "qu2024", "coupling": 0.1, "B": 1}}"#,
+        "magnet.B",
+        "unknown field `B`",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    assert_error(
+        r#"{"pressure": "0.6"}"#,
+        "pressure",
+        "invalid type: string \"0.6\", expected f64",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "output_points": 10.5}"#,
+        "output_points",
+        "invalid type: floating point `10.5`, expected usize",
+    );
+}
+
+#[test]
+fn missing_required_key() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.5}]}}"#,
+        "material.maxwell[0]",
+        "missing field `relaxation_time`",
+    );
+}
+
+#[test]
+fn nan_literal() {
+    // JSON has no NaN: the parser stops at it, at the key it was meant for.
+    assert_error(
+        r#"{"pressure": NaN}"#,
+        "pressure",
+        "expected value at line 1",
+    );
+}
+
+#[test]
+fn non_finite_value() {
+    // Too large for f64: serde_json refuses it rather than reading infinity.
+    assert_error(
+        r#"{"pressure": 0.6, "prestretch": 1e400}"#,
+        "prestretch",
+        "number out of range",
+    );
+    assert_error(r#"{"pressure": -1e999}"#, "pressure", "number out of range");
+}
+
+#[test]
+fn non_positive_tolerance() {
+    assert_error(
+        r#"{"pressure": 0.6, "tolerance": 0}"#,
+        "tolerance",
+        "tolerance must be in (0, 0.1], got 0",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "tolerance": -1e-8}"#,
+        "tolerance",
+        "tolerance must be in (0, 0.1], got -0.00000001",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "tolerance": 0.5}"#,
+        "tolerance",
+        "tolerance must be in (0, 0.1], got 0.5",
+    );
+}
+
+#[test]
+fn fractions_summing_to_more_than_one() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [
+            {"fraction": 0.6, "relaxation_time": 1}, {"fraction": 0.5, "relaxation_time": 2}]}}"#,
+        "material.maxwell",
+        "fractions sum to 1.1, more than 1",
+    );
+}
+
+#[test]
+fn fraction_out_of_range() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [
+            {"fraction": 0.5, "relaxation_time": 1}, {"fraction": -0.1, "relaxation_time": 2}]}}"#,
+        "material.maxwell[1].fraction",
+        "fraction must be in [0, 1], got -0.1",
+    );
+}
+
+#[test]
+fn negative_relaxation_time() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": -1}]}}"#,
+        "material.maxwell[0].relaxation_time",
+        "relaxation time must be positive, got -1",
+    );
+}
+
+#[test]
+fn unknown_magnet_model() {
+    assert_error(
+        r#"{"pressure": 0.6, "magnet": {"model": "dorfmann", "coupling": 0.1}}"#,
+        "magnet.model",
+        "unknown magnet model `dorfmann`; expected one of `qu2024`, `zhao2019`, `yan2023`",
+    );
+}
+
+#[test]
+fn prestretch_below_one() {
+    assert_error(
+        r#"{"pressure": 0.6, "prestretch": 0.9}"#,
+        "prestretch",
+        "pre-stretch must be at least 1, got 0.9",
+    );
+}
+
+#[test]
+fn both_pressure_and_pole_stretch() {
+    assert_error(
+        r#"{"pressure": 0.6, "pole_stretch": 1.5}"#,
+        "pole_stretch",
+        "give either `pressure` (load control) or `pole_stretch` (displacement control), not both",
+    );
+}
+
+#[test]
+fn neither_pressure_nor_pole_stretch() {
+    assert_error(
+        r#"{"prestretch": 1.1}"#,
+        "",
+        "missing the load: give `pressure` (load control) or `pole_stretch`",
+    );
+}
+
+#[test]
+fn pole_stretch_not_above_prestretch() {
+    assert_error(
+        r#"{"prestretch": 1.1, "pole_stretch": 1.05}"#,
+        "pole_stretch",
+        "pole stretch must exceed the pre-stretch 1.1, got 1.05",
+    );
+}
+
+#[test]
+fn physical_magnet_without_shear_modulus() {
+    assert_error(
+        r#"{"pressure": 0.6, "magnet": {"model": "zhao2019", "remanence": 0.143, "applied_field": 0.05}}"#,
+        "material.shear_modulus",
+        "needs `material.shear_modulus` (Pa)",
+    );
+}
+
+#[test]
+fn physical_magnet_with_half_the_fields() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"shear_modulus": 3e5},
+            "magnet": {"model": "zhao2019", "remanence": 0.143}}"#,
+        "magnet",
+        "missing field `applied_field` (T)",
+    );
+}
+
+#[test]
+fn coupling_and_physical_magnet_together() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"shear_modulus": 3e5},
+            "magnet": {"model": "zhao2019", "coupling": 0.1, "remanence": 0.143, "applied_field": 0.05}}"#,
+        "magnet.coupling",
+        "give either `coupling` or `remanence` and `applied_field`, not both",
+    );
+}
+
+#[test]
+fn magnet_without_strength() {
+    assert_error(
+        r#"{"pressure": 0.6, "magnet": {"model": "qu2024"}}"#,
+        "magnet",
+        "missing the field strength",
+    );
+}
+
+#[test]
+fn non_positive_shear_modulus() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"shear_modulus": 0}}"#,
+        "material.shear_modulus",
+        "shear modulus must be positive, got 0",
+    );
+}
+
+#[test]
+fn too_few_output_points() {
+    assert_error(
+        r#"{"pressure": 0.6, "output_points": 1}"#,
+        "output_points",
+        "output points must be between 2 and 100000, got 1",
+    );
+}
+
+#[test]
+fn time_histories_are_rejected_for_now() {
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 40, "outputs": [0, 2, 5, 10, 40]}}"#,
+        "time",
+        "time histories are not supported yet",
+    );
+}
+
+#[test]
+fn time_outputs_outside_the_history() {
+    // Checked before the rejection above, so these rules hold once histories are wired.
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 40, "outputs": [0, 50]}}"#,
+        "time.outputs[1]",
+        "output time must be in [0, 40] (the end time), got 50",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 0, "outputs": []}}"#,
+        "time.end",
+        "end time must be positive, got 0",
+    );
+}
+
+#[test]
+fn syntax_error_and_trailing_text() {
+    assert_error(r#"{"pressure": 0.6,}"#, "", "trailing comma");
+    assert_error(r#"{"pressure": 0.6} {}"#, "", "trailing characters");
+}
+
+#[test]
+fn a_file_error_names_the_file_then_the_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("scene.json");
+    std::fs::write(
+        &file,
+        r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": -1}]}}"#,
+    )
+    .unwrap();
+    let e = hmem_io::load_scene(&file)
+        .unwrap()
+        .to_problem()
+        .unwrap_err()
+        .in_file(&file);
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: at `material.maxwell[0].relaxation_time`: relaxation time must be positive, got -1",
+            file.display()
+        )
+    );
+    std::fs::write(&file, r#"{"pressure": 0.6, "titel": "x"}"#).unwrap();
+    let e = hmem_io::load_scene(&file).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}: at `titel`: unknown field", file.display())),
+        "{e}"
+    );
+    let e = hmem_io::load_scene(dir.path().join("missing.json")).unwrap_err();
+    assert!(
+        matches!(e, IoError::Read { .. }) && e.is_input_error(),
+        "{e}"
+    );
+}
