@@ -170,5 +170,7 @@ fn caused_by_input(e: &SolverError) -> bool {
             | SolverError::NoPressure { .. }
             | SolverError::NoLimitPoint { .. }
             | SolverError::Shot { .. }
+            | SolverError::CompressedPole { .. }
+            | SolverError::Program(_)
     )
 }

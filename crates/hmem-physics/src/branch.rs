@@ -78,7 +78,10 @@ mod tests {
             let (d1, d2) = (e1 - e3, e2 - e3);
             let closed = b.fraction / (3.0 * b.relaxation_time) * (d1 * d1 - d1 * d2 + d2 * d2);
             let d = b.dissipation_rate(&s, x1, x2);
-            assert!((d - closed).abs() < 1e-12 * closed.abs().max(1.0), "{d} vs {closed}");
+            assert!(
+                (d - closed).abs() < 1e-12 * closed.abs().max(1.0),
+                "{d} vs {closed}"
+            );
             assert!(d >= 0.0);
         }
     }

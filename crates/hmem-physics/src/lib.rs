@@ -13,6 +13,9 @@
 //! [`Membrane`] sums them. It is generic over the magnet term so that a scene with no field
 //! compiles to code with no magnetic arithmetic in it.
 
+// `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod branch;
 pub mod derivs;
 pub mod error;

@@ -224,8 +224,16 @@ mod tests {
                 Membrane::new(viscous(), Qu2024 { kappa: 0.0 }).energy(&s, &xi),
                 EnergyDerivs { w: p.w, ..p }
             );
-            assert_eq!(Membrane::new(viscous(), Zhao2019 { m: 0.0 }).energy(&s, &xi).d1, p.d1);
-            assert_eq!(Membrane::new(viscous(), Yan2023 { m: 0.0 }).energy(&s, &xi), p);
+            assert_eq!(
+                Membrane::new(viscous(), Zhao2019 { m: 0.0 })
+                    .energy(&s, &xi)
+                    .d1,
+                p.d1
+            );
+            assert_eq!(
+                Membrane::new(viscous(), Yan2023 { m: 0.0 }).energy(&s, &xi),
+                p
+            );
         }
     }
 

@@ -13,7 +13,9 @@ pub enum SolverError {
     Tolerance(f64),
     #[error("pre-stretch must be >= 1 and finite, got {0}")]
     Prestretch(f64),
-    #[error("pole stretch must exceed the pre-stretch {prestretch} and be finite, got {pole_stretch}")]
+    #[error(
+        "pole stretch must exceed the pre-stretch {prestretch} and be finite, got {pole_stretch}"
+    )]
     PoleStretch { pole_stretch: f64, prestretch: f64 },
     #[error("{0} must be finite")]
     NotFinite(&'static str),
@@ -40,6 +42,12 @@ pub enum SolverError {
     Program(String),
     #[error("the creep history stalled at t = {time}: {reason}")]
     HistoryStalled { time: f64, reason: String },
+    #[error(
+        "the membrane is in compression at the pole for pole stretch {pole_stretch} (meridional \
+         stress {stress:.3e}): no tension equilibrium exists there (it would wrinkle); the \
+         magnet term may be compressing the membrane"
+    )]
+    CompressedPole { pole_stretch: f64, stress: f64 },
     #[error("root finding for {what} did not converge in {evaluations} shots")]
     NoConvergence {
         what: &'static str,

@@ -236,7 +236,10 @@ impl<M: MagnetTerm> Creep<'_, M> {
             EQUILIBRIUM_TOL * self.tol,
         )?;
         let limit = s.limit_point_near(near, stable)?;
-        Ok((s.state(limit.pole_stretch, limit.pressure, self.grid)?, limit))
+        Ok((
+            s.state(limit.pole_stretch, limit.pressure, self.grid)?,
+            limit,
+        ))
     }
 
     /// Chooses the number of Chebyshev intervals: the smallest N in 8, 12, 16, … 96 whose
@@ -342,7 +345,11 @@ impl<M: MagnetTerm> Creep<'_, M> {
                 }
             }
         };
-        let nodes = if w == 0 { nodes0 } else { self.choose_nodes(&mut stats)? };
+        let nodes = if w == 0 {
+            nodes0
+        } else {
+            self.choose_nodes(&mut stats)?
+        };
         stats.radial_nodes = nodes.len();
         let mut xi = vec![1.0; nodes.len() * w];
         let mut t = 0.0;
@@ -355,7 +362,11 @@ impl<M: MagnetTerm> Creep<'_, M> {
             .iter()
             .copied()
             .chain(spec.pressure.breakpoints())
-            .chain(spec.coupling.iter().flat_map(|c| c.breakpoints().collect::<Vec<_>>()))
+            .chain(
+                spec.coupling
+                    .iter()
+                    .flat_map(|c| c.breakpoints().collect::<Vec<_>>()),
+            )
             .filter(|&s| s > 0.0 && s < spec.end)
             .collect();
         stops.push(spec.end);
@@ -367,7 +378,11 @@ impl<M: MagnetTerm> Creep<'_, M> {
             .iter()
             .map(|b| b.relaxation_time)
             .fold(f64::INFINITY, f64::min);
-        let mut h = if tau.is_finite() { 0.05 * tau * self.tol.powf(0.2) } else { spec.end };
+        let mut h = if tau.is_finite() {
+            0.05 * tau * self.tol.powf(0.2)
+        } else {
+            spec.end
+        };
         let mut stop = 0;
         // Estimated t_c once the fold is in sight. Near t_c, λ0(t) has a square-root
         // singularity, so a step across it is only O(τ^1.5) accurate: the stepper closes in
@@ -381,7 +396,16 @@ impl<M: MagnetTerm> Creep<'_, M> {
                 let remaining = (tc - t).max(0.0);
                 if remaining <= close * t.max(1.0) {
                     let span = (3.0 * remaining).max(close * t.max(1.0));
-                    if self.locate(&mut history, t, span, &nodes, &xi, &stage, &limit, &mut stats)? {
+                    if self.locate(
+                        &mut history,
+                        t,
+                        span,
+                        &nodes,
+                        &xi,
+                        &stage,
+                        &limit,
+                        &mut stats,
+                    )? {
                         break;
                     }
                     fold_at = None;
@@ -400,13 +424,15 @@ impl<M: MagnetTerm> Creep<'_, M> {
                 match st {
                     Ok(st) => {
                         stage = st;
-                        let (eq, lim, d) = self.observe(t, &nodes, &xi, stage.pole_stretch, Some(&limit))?;
+                        let (eq, lim, d) =
+                            self.observe(t, &nodes, &xi, stage.pole_stretch, Some(&limit))?;
                         limit = lim;
                         self.record(&mut history, t, &eq, &limit, d);
                         continue;
                     }
                     Err(SolverError::AboveLimitPressure { .. }) => {
-                        let (state, _) = self.fold(t, &nodes, &xi, Some(&limit), Some(stage.pole_stretch))?;
+                        let (state, _) =
+                            self.fold(t, &nodes, &xi, Some(&limit), Some(stage.pole_stretch))?;
                         history.instability = Some(Instability { time: t, state });
                         break;
                     }
@@ -437,7 +463,8 @@ impl<M: MagnetTerm> Creep<'_, M> {
                 continue;
             }
             let tn = if hit { target } else { t + hs };
-            let (eq, lim, d) = match self.observe(tn, &nodes, &ynew, st.pole_stretch, Some(&limit)) {
+            let (eq, lim, d) = match self.observe(tn, &nodes, &ynew, st.pole_stretch, Some(&limit))
+            {
                 Ok(o) => o,
                 Err(_) => {
                     stats.rejected += 1;
@@ -461,7 +488,11 @@ impl<M: MagnetTerm> Creep<'_, M> {
                 }
             }
             stats.steps += 1;
-            let fac = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+            let fac = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
             h = if hit { h.max(hs) } else { hs * fac };
             t = tn;
             xi = ynew;
@@ -518,7 +549,9 @@ impl<M: MagnetTerm> Creep<'_, M> {
         let margin = |tau: f64| -> Option<f64> {
             let mut st = stats.borrow_mut();
             let (y, _, _) = self.step(t, tau, nodes, xi, stage, &mut st).ok()?;
-            let (_, lim) = self.fold(t + tau, nodes, &y, Some(limit), Some(stage.pole_stretch)).ok()?;
+            let (_, lim) = self
+                .fold(t + tau, nodes, &y, Some(limit), Some(stage.pole_stretch))
+                .ok()?;
             Some(lim.pressure - self.spec.pressure.value(t + tau))
         };
         let xtol = self.tol * (t + h).max(1.0);
@@ -568,7 +601,13 @@ impl<M: MagnetTerm> Creep<'_, M> {
         } else {
             xi.to_vec()
         };
-        let (state, _) = self.fold(t + tau_state, nodes, &y, Some(limit), Some(stage.pole_stretch))?;
+        let (state, _) = self.fold(
+            t + tau_state,
+            nodes,
+            &y,
+            Some(limit),
+            Some(stage.pole_stretch),
+        )?;
         history.instability = Some(Instability { time: tc, state });
         Ok(true)
     }

@@ -94,9 +94,17 @@ fn invert_tangent<M: MagnetTerm>(
                 energy: e,
             });
         }
-        let mut next = if e.d11 > 0.0 { l1 - res / e.d11 } else { f64::NAN };
+        let mut next = if e.d11 > 0.0 {
+            l1 - res / e.d11
+        } else {
+            f64::NAN
+        };
         if !(next > lo && next < hi) {
-            next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * l1.max(lo) };
+            next = if hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                2.0 * l1.max(lo)
+            };
         }
         if (next - l1).abs() <= 1e-15 * l1 {
             return Some(Local {
@@ -166,7 +174,7 @@ mod tests {
     use hmem_physics::{Material, NoField, Yan2023, Zhao2019};
 
     /// The inversion returns a point whose forces, recomputed from W, are (A, B).
-    fn forces<M: MagnetTerm>(l: &Local) -> (f64, f64) {
+    fn forces(l: &Local) -> (f64, f64) {
         let e = l.energy;
         (
             e.d1 * l.cos - e.dphi * l.sin / l.l1,
@@ -184,7 +192,7 @@ mod tests {
             let got = invert(m, l2, &[], a, b, 1.0).unwrap();
             assert!((got.l1 - l1).abs() < 1e-12, "{got:?}");
             assert!((got.stretch().phi - phi).abs() < 1e-12, "{got:?}");
-            let (fa, fb) = forces::<M>(&got);
+            let (fa, fb) = forces(&got);
             assert!((fa - a).abs() < 1e-12 && (fb - b).abs() < 1e-12);
         }
     }
@@ -192,9 +200,18 @@ mod tests {
     #[test]
     fn inversion_round_trips_for_each_model() {
         round_trip(&Membrane::new(Material::hyperelastic(), NoField));
-        round_trip(&Membrane::new(Material::hyperelastic(), Zhao2019 { m: 0.3 }));
-        round_trip(&Membrane::new(Material::hyperelastic(), Zhao2019 { m: -0.3 }));
+        round_trip(&Membrane::new(
+            Material::hyperelastic(),
+            Zhao2019 { m: 0.3 },
+        ));
+        round_trip(&Membrane::new(
+            Material::hyperelastic(),
+            Zhao2019 { m: -0.3 },
+        ));
         round_trip(&Membrane::new(Material::hyperelastic(), Yan2023 { m: 0.3 }));
-        round_trip(&Membrane::new(Material::hyperelastic(), Yan2023 { m: -0.3 }));
+        round_trip(&Membrane::new(
+            Material::hyperelastic(),
+            Yan2023 { m: -0.3 },
+        ));
     }
 }

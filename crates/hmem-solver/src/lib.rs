@@ -1,6 +1,9 @@
 //! Axisymmetric equilibrium of a hard-magnetic elastomer membrane by shooting from the pole
 //! (notes `model.md` §4), limit points, and creep histories.
 
+// `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod error;
 pub mod field;
 pub mod history;
@@ -18,8 +21,8 @@ pub mod sphere;
 
 pub use error::SolverError;
 pub use field::{InternalField, Unrelaxed};
-pub use meridian::{Meridian, RimState};
 pub use history::{History, HistoryPoint, HistorySpec, Instability, Method};
+pub use meridian::{Meridian, RimState};
 pub use problem::{Control, Curve, CurvePoint, Magnet, Problem, Report, curve, history, solve};
 pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};

@@ -112,7 +112,14 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
         };
         let tolerances = Tolerances {
             rtol: tol,
-            atol: |x: f64| [tol * x, tol * x, QUADRATURE_ATOL * tol, QUADRATURE_ATOL * tol],
+            atol: |x: f64| {
+                [
+                    tol * x,
+                    tol * x,
+                    QUADRATURE_ATOL * tol,
+                    QUADRATURE_ATOL * tol,
+                ]
+            },
         };
         // The observer needs its own inversion (the RHS closure holds the warm start).
         let observer_membrane = self.membrane;
@@ -135,9 +142,6 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             let Some(rec) = record.as_deref_mut() else {
                 return;
             };
-            if !record_at.iter().any(|&g| g == x) {
-                return;
-            }
             self.field.at(x, &mut xi_obs);
             let a = y[1] / x;
             let b = -0.5 * p * y[0] * y[0] / x;
@@ -149,13 +153,22 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
                 rec.local.push(loc);
             }
         };
-        let y1 = integrate(rhs, rs, y0, 1.0, first_step(tol), tolerances, record_at, observe, stats).map_err(
-            |e| match e {
-                StepFailure::Rhs { x } | StepFailure::StepTooSmall { x } => {
-                    ShotFailure { at_radius: x }
-                }
-            },
-        )?;
+        let y1 = integrate(
+            rhs,
+            rs,
+            y0,
+            1.0,
+            first_step(tol),
+            tolerances,
+            record_at,
+            observe,
+            stats,
+        )
+        .map_err(|e| match e {
+            StepFailure::Rhs { x }
+            | StepFailure::StepTooSmall { x }
+            | StepFailure::TooManySteps { x } => ShotFailure { at_radius: x },
+        })?;
         Ok(RimState {
             radius: y1[0],
             pole_height: -y1[2],
@@ -217,12 +230,22 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
                 [a, a, b, b, free, free, free, free, free, free, free, free]
             },
         };
-        let y1 = integrate(rhs, rs, y0, 1.0, first_step(tol), tolerances, &[], |_, _| {}, stats)
-            .map_err(|e| match e {
-                StepFailure::Rhs { x } | StepFailure::StepTooSmall { x } => {
-                    ShotFailure { at_radius: x }
-                }
-            })?;
+        let y1 = integrate(
+            rhs,
+            rs,
+            y0,
+            1.0,
+            first_step(tol),
+            tolerances,
+            &[],
+            |_, _| {},
+            stats,
+        )
+        .map_err(|e| match e {
+            StepFailure::Rhs { x }
+            | StepFailure::StepTooSmall { x }
+            | StepFailure::TooManySteps { x } => ShotFailure { at_radius: x },
+        })?;
         let pi = std::f64::consts::PI;
         Ok((
             RimState {
@@ -238,7 +261,6 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             },
         ))
     }
-
 }
 
 /// Derivatives of the rim state with respect to the pole stretch and the pressure.
@@ -275,12 +297,7 @@ fn linearise(loc: &Local, radius: f64, r: f64, p: f64) -> Linearised {
     let j22 = e.dphiphi / l1 + along;
     let det = j11 * j22 - j12 * j21;
     // Solve J dx = −g for a right-hand side g.
-    let solve = |g1: f64, g2: f64| {
-        (
-            -(g1 * j22 - g2 * j12) / det,
-            -(j11 * g2 - j21 * g1) / det,
-        )
-    };
+    let solve = |g1: f64, g2: f64| (-(g1 * j22 - g2 * j12) / det, -(j11 * g2 - j21 * g1) / det);
     let (fa, fb, fl2) = ((-cos, sin), (-sin, -cos), (e.d12, e.d2phi / l1));
     // dA/dr = 0, dA/dQ = 1/R; dB/dr = −P r/R, dB/dP = −r²/(2R); dλ2/dr = 1/R.
     let db_dr = -p * r * inv_r;
@@ -341,7 +358,11 @@ mod tests {
         let fd_p = (a.radius - b.radius) / (2.0 * h);
         let fd_h_p = (a.pole_height - b.pole_height) / (2.0 * h);
         let close = |x: f64, y: f64, what: &str| {
-            assert!((x - y).abs() < 1e-6 * (1.0 + y.abs()), "{what}: {x} vs fd {y} ({:?})", m.magnet)
+            assert!(
+                (x - y).abs() < 1e-6 * (1.0 + y.abs()),
+                "{what}: {x} vs fd {y} ({:?})",
+                m.magnet
+            )
         };
         close(sens.radius_dl0, fd_l0, "dr/dλ0");
         close(sens.radius_dp, fd_p, "dr/dP");
@@ -356,10 +377,30 @@ mod tests {
             relaxation_time: 1.0,
         }])
         .unwrap();
-        check(&Membrane::new(Material::hyperelastic(), NoField), 1.0, 1.3, 0.8);
-        check(&Membrane::new(Material::hyperelastic(), NoField), 1.1, 1.6, 1.2);
-        check(&Membrane::new(visc.clone(), Qu2024 { kappa: 0.2 }), 1.0, 1.4, 0.9);
-        check(&Membrane::new(visc.clone(), Zhao2019 { m: -0.3 }), 1.0, 1.4, 0.9);
+        check(
+            &Membrane::new(Material::hyperelastic(), NoField),
+            1.0,
+            1.3,
+            0.8,
+        );
+        check(
+            &Membrane::new(Material::hyperelastic(), NoField),
+            1.1,
+            1.6,
+            1.2,
+        );
+        check(
+            &Membrane::new(visc.clone(), Qu2024 { kappa: 0.2 }),
+            1.0,
+            1.4,
+            0.9,
+        );
+        check(
+            &Membrane::new(visc.clone(), Zhao2019 { m: -0.3 }),
+            1.0,
+            1.4,
+            0.9,
+        );
         check(&Membrane::new(visc, Yan2023 { m: 0.3 }), 1.0, 1.4, 0.9);
     }
 }

@@ -80,7 +80,10 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             let loc = invert(m, r / x, buf, y[1] / x, -0.5 * p * r * r / x, last)?;
             last = loc.l1;
             let dz = loc.l1 * loc.sin;
-            Some(([loc.l1 * loc.cos, loc.energy.d2 + p * r * dz, dz, r * r * dz], loc))
+            Some((
+                [loc.l1 * loc.cos, loc.energy.d2 + p * r * dz, dz, r * r * dz],
+                loc,
+            ))
         };
         let mut y = [l0 * POLE_START, POLE_START * pole.d1, 0.0, 0.0];
         if let Some(rec) = rec.as_deref_mut() {
@@ -164,7 +167,10 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             let mut v = 0.0;
             for i in 1..fields.radius.len() {
                 let dz = fields.z[i] - fields.z[i - 1];
-                v -= std::f64::consts::PI * 0.5 * (fields.r[i].powi(2) + fields.r[i - 1].powi(2)) * dz;
+                v -= std::f64::consts::PI
+                    * 0.5
+                    * (fields.r[i].powi(2) + fields.r[i - 1].powi(2))
+                    * dz;
             }
             v
         };
@@ -195,10 +201,14 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
 
     pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
         if !(self.time_step > 0.0 && self.time_step.is_finite()) {
-            return Err(SolverError::Program("the qu2024 method needs time_step > 0".into()));
+            return Err(SolverError::Program(
+                "the qu2024 method needs time_step > 0".into(),
+            ));
         }
         if self.radial_steps < 2 {
-            return Err(SolverError::Program("the qu2024 method needs radial_steps >= 2".into()));
+            return Err(SolverError::Program(
+                "the qu2024 method needs radial_steps >= 2".into(),
+            ));
         }
         let w = self.width();
         let nodes = self.radial_steps + 1;
@@ -214,7 +224,11 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             instability: None,
             stats,
         };
-        let guess0 = crate::sphere::pole_stretch(&self.membrane(0.0), self.prestretch, self.spec.pressure.value(0.0));
+        let guess0 = crate::sphere::pole_stretch(
+            &self.membrane(0.0),
+            self.prestretch,
+            self.spec.pressure.value(0.0),
+        );
         let Some((mut l0, mut eq)) = self.equilibrium(0.0, &xi, guess0) else {
             history.instability = Some(Instability {
                 time: 0.0,
@@ -234,7 +248,10 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             let pred: Vec<f64> = xi.iter().zip(&k1).map(|(x, k)| x + dt * k).collect();
             stats.equilibria += 1;
             let Some((lp, eqp)) = self.equilibrium(t + dt, &pred, l0) else {
-                history.instability = Some(Instability { time: t + dt, state: eq.clone() });
+                history.instability = Some(Instability {
+                    time: t + dt,
+                    state: eq.clone(),
+                });
                 break;
             };
             let k2 = self.rates(t + dt, &pred, &eqp);
@@ -243,7 +260,10 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             }
             stats.equilibria += 1;
             let Some((ln, eqn)) = self.equilibrium(t + dt, &xi, lp) else {
-                history.instability = Some(Instability { time: t + dt, state: eq.clone() });
+                history.instability = Some(Instability {
+                    time: t + dt,
+                    state: eq.clone(),
+                });
                 break;
             };
             (l0, eq) = (ln, eqn);
@@ -267,7 +287,12 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             min_dissipation_rate: f64::NAN,
         });
         let dt = self.time_step;
-        if self.spec.outputs.iter().any(|&o| (o - t).abs() <= 0.5 * dt * (1.0 - 1e-9)) {
+        if self
+            .spec
+            .outputs
+            .iter()
+            .any(|&o| (o - t).abs() <= 0.5 * dt * (1.0 - 1e-9))
+        {
             history.snapshots.push(eq.clone());
             history.snapshot_times.push(t);
         }

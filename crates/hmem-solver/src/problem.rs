@@ -44,8 +44,7 @@ pub struct Problem {
 }
 
 /// How the error estimate was obtained.
-pub const ERROR_METHOD: &str =
-    "second resolution: the same solve at a 10x looser tolerance; the estimate is the largest \
+pub const ERROR_METHOD: &str = "second resolution: the same solve at a 10x looser tolerance; the estimate is the largest \
      relative change of pole stretch, pole height, volume and limit pressure (conservative)";
 
 /// The solution of a [`Problem`].

@@ -18,7 +18,9 @@ impl Program {
     /// Points `(t, value)` with strictly increasing, finite t and finite values.
     pub fn new(points: Vec<(f64, f64)>) -> Result<Self, SolverError> {
         if points.is_empty() {
-            return Err(SolverError::Program("a program needs at least one point".into()));
+            return Err(SolverError::Program(
+                "a program needs at least one point".into(),
+            ));
         }
         for (i, w) in points.windows(2).enumerate() {
             if !(w[1].0 > w[0].0) {
@@ -31,7 +33,9 @@ impl Program {
             }
         }
         if points.iter().any(|(t, v)| !t.is_finite() || !v.is_finite()) {
-            return Err(SolverError::Program("times and values must be finite".into()));
+            return Err(SolverError::Program(
+                "times and values must be finite".into(),
+            ));
         }
         Ok(Self { points })
     }

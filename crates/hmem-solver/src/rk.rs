@@ -29,7 +29,13 @@ pub enum StepFailure {
     Rhs { x: f64 },
     /// The step size fell below round-off at `x`.
     StepTooSmall { x: f64 },
+    /// More than [`MAX_STEPS`] steps were needed (a near-singular state): fail, don't crawl.
+    TooManySteps { x: f64 },
 }
+
+/// A bound on the steps of one integration: a meridian at the tightest tolerance takes a few
+/// hundred, so this only stops integrations that would otherwise crawl for minutes.
+pub const MAX_STEPS: usize = 5_000;
 
 /// Work counters of one integration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -89,8 +95,22 @@ pub(crate) const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
-/// Integrates `y' = f(x, y)` from `x0` to `x1`, calling `observe(x, y)` after every accepted
-/// step. Every `stop` point in `(x0, x1]` is hit exactly (the step is shortened to land on it).
+/// Dense-output weights of the Dormand–Prince pair (Hairer, Nørsett & Wanner's `dopri5`):
+/// a 4th-order continuous extension built from the stages of each step.
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
+/// Integrates `y' = f(x, y)` from `x0` to `x1`. For every point of `dense` in `(x0, x1]`
+/// (sorted), `observe(x, y(x))` is called with the continuous extension of the step that
+/// contains it (the end point itself gets the step's own solution). Steps are not shortened
+/// for output, so a fine output grid costs no extra steps.
 ///
 /// `f` returns `None` when the state is outside its domain; the step is then retried shorter,
 /// and the integration fails if that does not help.
@@ -102,7 +122,7 @@ pub fn integrate<const N: usize>(
     x1: f64,
     h0: f64,
     tol: Tolerances<impl Fn(f64) -> [f64; N]>,
-    stops: &[f64],
+    dense: &[f64],
     mut observe: impl FnMut(f64, &[f64; N]),
     stats: &mut Stats,
 ) -> Result<[f64; N], StepFailure> {
@@ -112,14 +132,21 @@ pub fn integrate<const N: usize>(
     let mut k = [[0.0; N]; 7];
     k[0] = f(x, &y).ok_or(StepFailure::Rhs { x })?;
     stats.rhs_evals += 1;
-    let mut next_stop = stops.iter().copied().filter(|&s| s > x0 && s < x1);
-    let mut target = next_stop.next().unwrap_or(x1);
+    let mut pending = dense
+        .iter()
+        .copied()
+        .filter(|&s| s > x0 && s <= x1)
+        .peekable();
     let mut rhs_failures = 0;
+    let mut steps = 0;
     while x < x1 {
-        let mut hit = false;
-        if x + h >= target - 1e-14 * target.abs().max(1.0) {
-            h = target - x;
-            hit = true;
+        steps += 1;
+        if steps > MAX_STEPS {
+            return Err(StepFailure::TooManySteps { x });
+        }
+        let last = x + h >= x1 - 1e-14 * x1.abs().max(1.0);
+        if last {
+            h = x1 - x;
         }
         if h <= 1e-14 * x.abs().max(1e-300) {
             return Err(StepFailure::StepTooSmall { x });
@@ -178,26 +205,53 @@ pub fn integrate<const N: usize>(
         }
         if err <= 1.0 {
             stats.accepted += 1;
-            x = if hit { target } else { x + h };
+            let xnew = if last { x1 } else { x + h };
+            while let Some(&g) = pending.peek() {
+                if g > xnew {
+                    break;
+                }
+                pending.next();
+                if g == xnew {
+                    observe(g, &ynew);
+                } else {
+                    observe(g, &continuous(&y, &ynew, &k, h, (g - x) / h));
+                }
+            }
+            x = xnew;
             y = ynew;
             k[0] = k[6];
-            observe(x, &y);
-            if hit && x < x1 {
-                target = next_stop.next().unwrap_or(x1);
-            }
             let fac = if err == 0.0 {
                 5.0
             } else {
                 (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
             };
-            // Do not let a shortened step (to land on a stop) shrink the next one.
-            h = if hit { h.max(h0) * fac } else { h * fac };
+            h *= fac;
         } else {
             stats.rejected += 1;
             h *= (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
         }
     }
     Ok(y)
+}
+
+/// The continuous extension at `x + θh` of a step from `y0` to `y1` with stages `k`.
+fn continuous<const N: usize>(
+    y0: &[f64; N],
+    y1: &[f64; N],
+    k: &[[f64; N]; 7],
+    h: f64,
+    theta: f64,
+) -> [f64; N] {
+    let mut out = [0.0; N];
+    let t1 = 1.0 - theta;
+    for i in 0..N {
+        let r2 = y1[i] - y0[i];
+        let r3 = h * k[0][i] - r2;
+        let r4 = r2 - h * k[6][i] - r3;
+        let r5 = h * (0..7).map(|j| D[j] * k[j][i]).sum::<f64>();
+        out[i] = y0[i] + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * r5)));
+    }
+    out
 }
 
 #[cfg(test)]
@@ -231,23 +285,25 @@ mod tests {
     }
 
     #[test]
-    fn lands_exactly_on_stops() {
-        let mut seen = Vec::new();
+    fn dense_output_is_fourth_order_accurate_between_steps() {
+        let mut worst: f64 = 0.0;
+        let grid: Vec<f64> = (1..=200).map(|i| i as f64 * 0.05).collect();
         let mut st = Stats::default();
-        integrate(
-            |_, y: &[f64; 1]| Some([y[0]]),
+        let y = integrate(
+            |_, y: &[f64; 2]| Some([y[1], -y[0]]),
             0.0,
-            [1.0],
-            1.0,
-            0.3,
-            Tolerances::<[f64; 1]>::uniform(1e-9),
-            &[0.25, 0.5, 0.75],
-            |x, _| seen.push(x),
+            [0.0, 1.0],
+            10.0,
+            0.1,
+            Tolerances::<[f64; 2]>::uniform(1e-9),
+            &grid,
+            |x, y| worst = worst.max((y[0] - x.sin()).abs()),
             &mut st,
         )
         .unwrap();
-        for s in [0.25, 0.5, 0.75, 1.0] {
-            assert!(seen.contains(&s), "{s} not in {seen:?}");
-        }
+        assert!((y[0] - 10f64.sin()).abs() < 1e-8);
+        // Far fewer steps than output points, and the interpolant as accurate as the steps.
+        assert!(st.accepted < grid.len(), "{st:?}");
+        assert!(worst < 3e-8, "dense output error {worst}");
     }
 }

@@ -3,6 +3,7 @@
 /// Brent's root finder on a bracket `[a, b]` with `f(a)`, `f(b)` of opposite signs.
 /// Stops when the bracket is shorter than `xtol` or `|f| <= ftol`. Returns the best point
 /// and the number of evaluations, or `None` if the bracket is invalid or the budget is spent.
+#[allow(clippy::too_many_arguments)]
 pub fn brent_root(
     mut f: impl FnMut(f64) -> f64,
     a: f64,

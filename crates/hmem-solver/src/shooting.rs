@@ -14,10 +14,10 @@ use hmem_physics::MagnetTerm;
 use crate::error::SolverError;
 use crate::field::InternalField;
 use crate::meridian::{Meridian, Recorded, RimSensitivity, RimState};
-use crate::sphere;
 use crate::rk::Stats;
 use crate::roots::brent_root;
 use crate::solution::{Equilibrium, Fields, LimitPoint};
+use crate::sphere;
 
 const MAX_SHOTS: usize = 200;
 
@@ -53,7 +53,10 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
 
     fn shot(&self, l0: f64, p: f64) -> Option<RimState> {
         let mut st = self.stats.get();
-        let r = self.meridian.shoot(l0, p, self.rk_tol(), &[], None, &mut st).ok();
+        let r = self
+            .meridian
+            .shoot(l0, p, self.rk_tol(), &[], None, &mut st)
+            .ok();
         self.stats.set(st);
         r
     }
@@ -76,9 +79,44 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
 
     fn shot_sensitive(&self, l0: f64, p: f64) -> Option<(RimState, RimSensitivity)> {
         let mut st = self.stats.get();
-        let r = self.meridian.shoot_sensitive(l0, p, self.rk_tol(), &mut st).ok();
+        let r = self
+            .meridian
+            .shoot_sensitive(l0, p, self.rk_tol(), &mut st)
+            .ok();
         self.stats.set(st);
         r
+    }
+
+    /// Meridional stress at the pole for pole stretch `l0` (it must be tensile).
+    fn pole_tension(&self, l0: f64) -> f64 {
+        let mut xi = vec![1.0; self.meridian.field.len()];
+        self.meridian.field.at(0.0, &mut xi);
+        self.meridian
+            .membrane
+            .energy(&hmem_physics::Stretch::equibiaxial(l0), &xi)
+            .d1
+    }
+
+    /// The smallest pole stretch ≥ k at which the pole is in tension (k itself unless a
+    /// compressive magnet term shifts it), found by bisection.
+    fn tension_onset(&self) -> f64 {
+        let k = self.k();
+        if self.pole_tension(k * (1.0 + 1e-9)) > 0.0 {
+            return k;
+        }
+        let (mut lo, mut hi) = (k, 2.0 * k);
+        while self.pole_tension(hi) <= 0.0 && hi < 100.0 * k {
+            (lo, hi) = (hi, 2.0 * hi);
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if self.pole_tension(mid) > 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        hi
     }
 
     /// Newton steps are accepted without another shot once they are this small relative to
@@ -100,6 +138,13 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             return Err(SolverError::PoleStretch {
                 pole_stretch: l0,
                 prestretch: k,
+            });
+        }
+        let stress = self.pole_tension(l0);
+        if !(stress > 0.0) {
+            return Err(SolverError::CompressedPole {
+                pole_stretch: l0,
+                stress,
             });
         }
         // Newton on P with the exact ∂r(1)/∂P; the miss falls as P grows.
@@ -143,7 +188,11 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         let k = self.k();
         // At P = 0 the shot stays flat; for an unrelaxed membrane r = λ0 R and the miss is
         // λ0 − k > 0 (a creeping one needs a shot: its natural flat state has moved).
-        let flat = if self.meridian.field.is_empty() { l0 - k } else { self.miss(l0, 0.0) };
+        let flat = if self.meridian.field.is_empty() {
+            l0 - k
+        } else {
+            self.miss(l0, 0.0)
+        };
         let (mut lo, mut flo) = (0.0, flat);
         if flo <= 0.0 {
             return Err(SolverError::NoPressure {
@@ -151,7 +200,9 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
                 tried: 0.0,
             });
         }
-        let mut hi = hint.filter(|h| *h > 0.0).unwrap_or(0.5 * (l0 - k).min(1.0) + 1e-3);
+        let mut hi = hint
+            .filter(|h| *h > 0.0)
+            .unwrap_or(0.5 * (l0 - k).min(1.0) + 1e-3);
         let mut fhi = self.miss(l0, hi);
         let mut tries = 0;
         while fhi > 0.0 {
@@ -198,15 +249,16 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         near: Option<&LimitPoint>,
         stable: Option<f64>,
     ) -> Result<LimitPoint, SolverError> {
-        if let Some(near) = near {
-            if let Some(found) = self.limit_point_bracketed_near(near) {
-                return found;
-            }
+        if let Some(found) = near.and_then(|n| self.limit_point_bracketed_near(n)) {
+            return found;
         }
         self.limit_point_scan(stable)
     }
 
-    fn limit_point_bracketed_near(&self, near: &LimitPoint) -> Option<Result<LimitPoint, SolverError>> {
+    fn limit_point_bracketed_near(
+        &self,
+        near: &LimitPoint,
+    ) -> Option<Result<LimitPoint, SolverError>> {
         let k = self.k();
         let mut d = 0.02 * (near.pole_stretch - k);
         let hint = Some(near.pressure);
@@ -225,7 +277,13 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
 
     fn limit_point_scan(&self, stable: Option<f64>) -> Result<LimitPoint, SolverError> {
         let stable = stable.filter(|&s| s > self.k());
-        let k = stable.unwrap_or(self.k());
+        // Start where the pole is tensile (a compressive magnet term moves the onset up).
+        let onset = self.tension_onset();
+        let k = stable.unwrap_or(if onset > self.k() {
+            onset * (1.0 + 1e-3)
+        } else {
+            onset
+        });
         let steps = [0.1, 0.3, 0.6, 1.0, 1.5, 2.2, 3.0, 4.0, 5.5, 7.5, 10.0];
         let mut prev: Option<(f64, f64, f64)> = None; // (λ0, P, slope)
         let mut hint = None;
@@ -330,13 +388,11 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         if p == 0.0 {
             return Ok(k);
         }
-        if let Some(lim) = limit {
-            if p > lim.pressure {
-                return Err(SolverError::AboveLimitPressure {
-                    pressure: p,
-                    limit_pressure: lim.pressure,
-                });
-            }
+        if let Some(lim) = limit.filter(|l| p > l.pressure) {
+            return Err(SolverError::AboveLimitPressure {
+                pressure: p,
+                limit_pressure: lim.pressure,
+            });
         }
         let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
         let mut l0 = hint

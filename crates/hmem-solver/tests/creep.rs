@@ -38,7 +38,12 @@ fn initial_state_is_the_modulus_one_membrane_and_the_long_time_state_the_spring_
     let last = h.final_point().unwrap();
     assert_eq!(last.time, 200.0);
     let d = (last.pole_height - relaxed.equilibrium.pole_height).abs();
-    assert!(d < 1e-7, "t = 200: {} vs relaxed {}", last.pole_height, relaxed.equilibrium.pole_height);
+    assert!(
+        d < 1e-7,
+        "t = 200: {} vs relaxed {}",
+        last.pole_height,
+        relaxed.equilibrium.pole_height
+    );
     // (Its limit pressure is not the spring's: the relaxed branch still resists any change
     // of shape with ξ frozen, so only the state itself is compared.)
     assert!(h.instability.is_none());
@@ -73,7 +78,11 @@ fn unloaded_prestretched_membrane_relaxes_as_the_closed_form_says() {
         let fl = &state.fields;
         for i in 0..fl.radius.len() {
             assert!(fl.z[i].abs() < 1e-14 && (fl.lambda1[i] - k).abs() < 1e-13);
-            assert!((fl.s1[i] - s1).abs() < 1e-8, "t = {t}: s1 = {} vs {s1}", fl.s1[i]);
+            assert!(
+                (fl.s1[i] - s1).abs() < 1e-8,
+                "t = {t}: s1 = {} vs {s1}",
+                fl.s1[i]
+            );
             assert!((fl.s2[i] - s1).abs() < 1e-8);
         }
     }
@@ -81,7 +90,11 @@ fn unloaded_prestretched_membrane_relaxes_as_the_closed_form_says() {
 
 #[test]
 fn dissipation_is_non_negative_at_every_accepted_step() {
-    for (p, model, c) in [(0.8, None, 0.0), (0.6, Some(MagnetModel::Zhao2019), -0.3), (0.6, Some(MagnetModel::Qu2024), 0.2)] {
+    for (p, model, c) in [
+        (0.8, None, 0.0),
+        (0.6, Some(MagnetModel::Zhao2019), -0.3),
+        (0.6, Some(MagnetModel::Qu2024), 0.2),
+    ] {
         let (mut problem, spec) = creep(p, 20.0, 1e-6);
         if let Some(model) = model {
             problem = with_magnet(problem, model, c);
@@ -89,9 +102,17 @@ fn dissipation_is_non_negative_at_every_accepted_step() {
         let h = run(&problem, &spec);
         assert!(h.points.len() > 5);
         for pt in &h.points[1..] {
-            assert!(pt.min_dissipation_rate >= 0.0, "D = {} at t = {}", pt.min_dissipation_rate, pt.time);
+            assert!(
+                pt.min_dissipation_rate >= 0.0,
+                "D = {} at t = {}",
+                pt.min_dissipation_rate,
+                pt.time
+            );
         }
-        assert!(h.points[1].min_dissipation_rate > 0.0, "creep must dissipate");
+        assert!(
+            h.points[1].min_dissipation_rate > 0.0,
+            "creep must dissipate"
+        );
     }
 }
 
@@ -109,13 +130,19 @@ fn pole_height_and_instability_time_converge_with_the_tolerance() {
         assert!(e < tol, "pole height error {e} at tolerance {tol}");
         errors.push(e);
         let (pr, sp) = creep(1.0, 40.0, tol);
-        let tc = run(&pr, &sp).instability.expect("P = 1 loses equilibrium").time;
+        let tc = run(&pr, &sp)
+            .instability
+            .expect("P = 1 loses equilibrium")
+            .time;
         let et = (tc - tc_ref).abs() / tc_ref;
         assert!(et < tol, "t_c error {et} at tolerance {tol}");
         tc_errors.push(et);
     }
     let order = (errors[0] / errors[2]).log10() / 4.0;
-    assert!(order > 0.6, "order of the pole height error in the tolerance: {order}, {errors:?}");
+    assert!(
+        order > 0.6,
+        "order of the pole height error in the tolerance: {order}, {errors:?}"
+    );
     assert!((tc_ref - 12.7467).abs() < 1e-3, "t_c = {tc_ref}");
 }
 
@@ -126,19 +153,28 @@ fn paper_method_agrees_with_the_default_as_its_steps_shrink() {
     let mut errors = Vec::new();
     for (dt, n) in [(0.2, 50), (0.1, 100), (0.05, 200)] {
         let (pr, mut sp) = creep(0.8, 10.0, 1e-9);
-        sp.method = Method::Qu2024 { time_step: dt, radial_steps: n };
+        sp.method = Method::Qu2024 {
+            time_step: dt,
+            radial_steps: n,
+        };
         let h = run(&pr, &sp);
         errors.push((h.final_point().unwrap().pole_height - reference).abs());
     }
     // Second order in Δt and in the radial step (both halved each time).
     for w in errors.windows(2) {
         let ratio = w[0] / w[1];
-        assert!((3.0..5.5).contains(&ratio), "error ratio {ratio}: {errors:?}");
+        assert!(
+            (3.0..5.5).contains(&ratio),
+            "error ratio {ratio}: {errors:?}"
+        );
     }
     // And the paper's instability time brackets ours within its step.
     let (pr, mut sp) = creep(1.0, 40.0, 1e-8);
     let tc = run(&pr, &sp).instability.unwrap().time;
-    sp.method = Method::Qu2024 { time_step: 0.05, radial_steps: 100 };
+    sp.method = Method::Qu2024 {
+        time_step: 0.05,
+        radial_steps: 100,
+    };
     let paper = run(&pr, &sp).instability.unwrap().time;
     assert!((paper - tc).abs() < 0.1, "paper {paper} vs {tc}");
 }
@@ -149,7 +185,11 @@ fn pressure_above_the_instantaneous_limit_fails_at_t_zero() {
     let h = run(&pr, &sp);
     let i = h.instability.expect("no equilibrium at t = 0");
     assert_eq!(i.time, 0.0);
-    assert!((i.state.pressure - 1.8791734).abs() < 1e-5, "fold at {}", i.state.pressure);
+    assert!(
+        (i.state.pressure - 1.8791734).abs() < 1e-5,
+        "fold at {}",
+        i.state.pressure
+    );
 }
 
 /// Each hard case ends with a converged answer or a typed error: never a hang, NaN or panic.
@@ -157,7 +197,10 @@ fn settles(problem: &Problem, spec: &HistorySpec) {
     match history(problem, spec, &mut |_| {}) {
         Ok(h) => {
             for pt in &h.points {
-                assert!(pt.pole_height.is_finite() && pt.limit_pressure.is_finite(), "{pt:?}");
+                assert!(
+                    pt.pole_height.is_finite() && pt.limit_pressure.is_finite(),
+                    "{pt:?}"
+                );
             }
             assert!(h.instability.is_some() || h.final_point().unwrap().time == spec.end);
         }
@@ -170,13 +213,20 @@ fn hard_cases_settle() {
     let long_limit = 0.5 * 1.879_173_468_756;
     let (pr, sp) = creep(long_limit - 1e-3, 200.0, 1e-6);
     let h = run(&pr, &sp);
-    assert!(h.instability.is_none(), "P just below the long-time limit stays in equilibrium");
+    assert!(
+        h.instability.is_none(),
+        "P just below the long-time limit stays in equilibrium"
+    );
     settles(&creep(1e-6, 40.0, 1e-6).0, &creep(1e-6, 40.0, 1e-6).1);
     let (mut pr, sp) = creep(0.9, 40.0, 1e-6);
     pr.prestretch = 1.5;
     settles(&pr, &sp);
     let (mut pr, sp) = creep(0.3, 40.0, 1e-6);
-    pr.material = Material::with_branches(vec![MaxwellBranch { fraction: 0.95, relaxation_time: 1.0 }]).unwrap();
+    pr.material = Material::with_branches(vec![MaxwellBranch {
+        fraction: 0.95,
+        relaxation_time: 1.0,
+    }])
+    .unwrap();
     settles(&pr, &sp);
     for model in MagnetModel::ALL {
         for c in [-0.8, 0.8] {
@@ -198,8 +248,15 @@ fn loading_programs_drive_the_history() {
     sp.pressure = Program::new(vec![(0.0, 0.0), (2.0, 0.8)]).unwrap();
     sp.outputs = vec![1.0, 2.0, 6.0];
     let h = run(&pr, &sp);
-    assert!(h.points.iter().any(|p| (p.time - 2.0).abs() < 1e-12), "lands on the breakpoint");
-    let at1 = h.points.iter().find(|p| (p.time - 1.0).abs() < 1e-12).unwrap();
+    assert!(
+        h.points.iter().any(|p| (p.time - 2.0).abs() < 1e-12),
+        "lands on the breakpoint"
+    );
+    let at1 = h
+        .points
+        .iter()
+        .find(|p| (p.time - 1.0).abs() < 1e-12)
+        .unwrap();
     assert!((at1.pressure - 0.4).abs() < 1e-12);
     let (pr, sp) = creep(0.8, 6.0, 1e-6);
     let step = run(&pr, &sp);

@@ -40,18 +40,27 @@ fn computed_fields_satisfy_the_equilibrium_equations() {
         let f = &rep.equilibrium.fields;
         let n = f.radius.len();
         let h = f.radius[1] - f.radius[0];
-        let q: Vec<f64> = (0..n).map(|i| f.radius[i] * f.s1[i] * f.phi[i].cos()).collect();
+        let q: Vec<f64> = (0..n)
+            .map(|i| f.radius[i] * f.s1[i] * f.phi[i].cos())
+            .collect();
         let zp = |i: usize| f.lambda1[i] * f.phi[i].sin();
         let mut worst: f64 = 0.0;
         for i in 2..n - 2 {
             // vertical: R s1 sin φ = −P r²/2
             let v = f.radius[i] * f.s1[i] * f.phi[i].sin() + 0.5 * p * f.r[i] * f.r[i];
-            assert!(v.abs() < 1e-12, "vertical residual {v} at R = {}", f.radius[i]);
+            assert!(
+                v.abs() < 1e-12,
+                "vertical residual {v} at R = {}",
+                f.radius[i]
+            );
             let dq = (q[i - 2] - 8.0 * q[i - 1] + 8.0 * q[i + 1] - q[i + 2]) / (12.0 * h);
             let res = dq - (f.s2[i] + p * f.r[i] * zp(i));
             worst = worst.max(res.abs());
         }
-        assert!(worst < 1e-8, "horizontal residual {worst} at k = {k}, P = {p}");
+        assert!(
+            worst < 1e-8,
+            "horizontal residual {worst} at k = {k}, P = {p}"
+        );
         // and the kinematics: r' = λ1 cos φ
         for i in 2..n - 2 {
             let dr = (f.r[i - 2] - 8.0 * f.r[i - 1] + 8.0 * f.r[i + 1] - f.r[i + 2]) / (12.0 * h);
@@ -74,13 +83,20 @@ fn pole_height_converges_at_the_rate_the_tolerance_sets() {
         assert!(e < tol, "pole height error {e} at tolerance {tol}");
         assert!(el < tol, "limit pressure error {el} at tolerance {tol}");
         // The estimate is an upper bound, and not a wildly pessimistic one.
-        assert!(rep.error_estimate >= e, "estimate {} < error {e}", rep.error_estimate);
+        assert!(
+            rep.error_estimate >= e,
+            "estimate {} < error {e}",
+            rep.error_estimate
+        );
         assert!(rep.error_estimate < 1e3 * tol.max(e));
         errors.push(e);
     }
     // Observed order of the error in the tolerance (1 for tolerance-proportional control).
     let order = (errors[0] / errors[2]).log10() / 4.0;
-    assert!((0.6..1.4).contains(&order), "order {order}, errors {errors:?}");
+    assert!(
+        (0.6..1.4).contains(&order),
+        "order {order}, errors {errors:?}"
+    );
 }
 
 #[test]
@@ -135,4 +151,3 @@ fn negative_pressure_mirrors_the_dome() {
     assert_eq!(down.equilibrium.pole_height, -up.equilibrium.pole_height);
     assert_eq!(down.equilibrium.pole_stretch, up.equilibrium.pole_stretch);
 }
-

@@ -13,7 +13,12 @@ use hmem_solver::solve;
 /// s1, s2 and ∂s1/∂λ1, ∂s1/∂λ2 of W = ½(λ1² + λ2² + c λ1⁻²λ2⁻² − 3) (+ const).
 fn stresses(c: f64, l1: f64, l2: f64) -> (f64, f64, f64, f64) {
     let t = c / (l1 * l1 * l2 * l2);
-    (l1 - t / l1, l2 - t / l2, 1.0 + 3.0 * t / (l1 * l1), 2.0 * t / (l1 * l2))
+    (
+        l1 - t / l1,
+        l2 - t / l2,
+        1.0 + 3.0 * t / (l1 * l1),
+        2.0 * t / (l1 * l2),
+    )
 }
 
 /// d/dR of (λ1, φ, r, z, V). From d/dR(R s1) = s2 cos φ and R s1 φ' = −P r λ1 − s2 sin φ.
@@ -76,12 +81,20 @@ fn equilibrium(c: f64, k: f64, p: f64, guess: f64) -> (f64, f64, f64) {
 
 fn agree(what: &str, a: f64, b: f64) {
     let rel = (a - b).abs() / b.abs();
-    assert!(rel < 1e-9, "{what}: solver {a}, λ1-form {b}, relative difference {rel:e}");
+    assert!(
+        rel < 1e-9,
+        "{what}: solver {a}, λ1-form {b}, relative difference {rel:e}"
+    );
 }
 
 #[test]
 fn solver_agrees_with_the_lambda1_form_to_1e9() {
-    let cases = [(1.0, 0.3, 0.0), (1.0, 0.9, 0.0), (1.0, 1.7, 0.0), (1.1, 1.2, 0.0)];
+    let cases = [
+        (1.0, 0.3, 0.0),
+        (1.0, 0.9, 0.0),
+        (1.0, 1.7, 0.0),
+        (1.1, 1.2, 0.0),
+    ];
     for (k, p, kappa) in cases.into_iter().chain([(1.0, 0.6, 0.1), (1.0, 0.6, -0.1)]) {
         let problem = if kappa == 0.0 {
             hyper(k, p, 1e-11)
