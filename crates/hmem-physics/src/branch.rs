@@ -27,6 +27,7 @@ fn elastic_squares(s: &Stretch, xi1: f64, xi2: f64) -> [f64; 3] {
 
 impl MaxwellBranch {
     /// `W = gb/2 (λ1² ξ1⁻² + λ2² ξ2⁻² + λ3² ξ1² ξ2² − 3)` (notes §3).
+    #[inline]
     pub fn energy(&self, s: &Stretch, xi1: f64, xi2: f64) -> EnergyDerivs {
         let a = 1.0 / (xi1 * xi1);
         let b = 1.0 / (xi2 * xi2);

@@ -20,6 +20,7 @@ pub struct EnergyDerivs {
 }
 
 impl AddAssign for EnergyDerivs {
+    #[inline]
     fn add_assign(&mut self, o: Self) {
         self.w += o.w;
         self.d1 += o.d1;
@@ -38,6 +39,7 @@ impl AddAssign for EnergyDerivs {
 ///
 /// The spring (`a = b = c = 1`), a Maxwell branch (`a = ξ1⁻²`, `b = ξ2⁻²`, `c = ξ1² ξ2²`)
 /// and the `qu2024` magnet (only the `c` part, `c = κ`) are all of this form.
+#[inline]
 pub(crate) fn neo_hookean(g: f64, a: f64, b: f64, c: f64, l1: f64, l2: f64) -> EnergyDerivs {
     let i1 = 1.0 / l1;
     let i2 = 1.0 / l2;

@@ -10,6 +10,7 @@ pub struct Spring {
 }
 
 impl Spring {
+    #[inline]
     pub fn energy(&self, s: &Stretch) -> EnergyDerivs {
         neo_hookean(self.modulus, 1.0, 1.0, 1.0, s.l1, s.l2)
     }

@@ -25,8 +25,9 @@ fn bench(c: &mut Criterion) {
                 )
                 .unwrap();
                 b.iter(|| {
-                    let l0 = s.pole_stretch_at(black_box(0.6), None, None).unwrap();
-                    s.state(l0, 0.6, &grid).unwrap().pole_height
+                    s.equilibrium_at(black_box(0.6), None, None, &grid)
+                        .unwrap()
+                        .pole_height
                 })
             });
         };

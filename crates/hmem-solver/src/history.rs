@@ -153,8 +153,8 @@ impl<M: MagnetTerm> Creep<'_, M> {
             EQUILIBRIUM_TOL * self.tol,
         )?;
         let p = self.spec.pressure.value(t);
-        let l0 = s.pole_stretch_at(p, None, hint)?;
-        let eq = s.state(l0, p, &nodes.radius)?;
+        let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
+        let l0 = eq.pole_stretch;
         let f = &eq.fields;
         if f.radius.len() != nodes.len() {
             return Err(SolverError::HistoryStalled {

@@ -99,14 +99,18 @@ fn invert_tangent<M: MagnetTerm>(
         } else {
             f64::NAN
         };
-        if !(next > lo && next < hi) {
+        let newton = next > lo && next < hi;
+        if !newton {
             next = if hi.is_finite() {
                 0.5 * (lo + hi)
             } else {
                 2.0 * l1.max(lo)
             };
         }
-        if (next - l1).abs() <= 1e-15 * l1 {
+        // Newton converges quadratically here: after a step of relative size 1e-8 the
+        // error is at round-off, so the step is taken without another residual.
+        let done = if newton { 1e-8 } else { 1e-15 };
+        if (next - l1).abs() <= done * l1 {
             return Some(Local {
                 l1: next,
                 l2,

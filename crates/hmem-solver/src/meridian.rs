@@ -177,15 +177,18 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
     }
 
     /// Like [`Self::shoot`] without recording, but also integrates the variational equations
-    /// for the derivatives of the rim state with respect to λ0 and P (used by Newton's method
-    /// and to locate the limit point, where ∂r(1)/∂λ0 = 0 at fixed P).
-    pub fn shoot_sensitive(
+    /// for the derivatives of the rim state with respect to the parameters `params` (λ0, P or
+    /// both; used by Newton's method and to locate the limit point, where ∂r(1)/∂λ0 = 0 at
+    /// fixed P). `N` is 4 + 4 × the number of parameters; derivatives not asked for are NaN.
+    pub fn shoot_sensitive<const N: usize>(
         &self,
         l0: f64,
         p: f64,
         tol: f64,
+        params: &[Param],
         stats: &mut Stats,
     ) -> Result<(RimState, RimSensitivity), ShotFailure> {
+        debug_assert_eq!(N, 4 + 4 * params.len());
         if !(l0 > 0.0 && l0.is_finite()) {
             return Err(ShotFailure { at_radius: 0.0 });
         }
@@ -194,14 +197,18 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
         let rs = pole_start_radius(tol);
         self.field.at(0.0, &mut xi);
         let pole = self.membrane.energy(&Stretch::equibiaxial(l0), &xi);
-        let mut y0 = [0.0; 12];
+        let mut y0 = [0.0; N];
         y0[0] = l0 * rs;
         y0[1] = rs * pole.d1;
-        // ∂/∂λ0 of the pole start; the P-derivatives start at zero.
-        y0[4] = rs;
-        y0[5] = rs * (pole.d11 + pole.d12);
+        for (j, param) in params.iter().enumerate() {
+            if *param == Param::PoleStretch {
+                // ∂/∂λ0 of the pole start; the P-derivatives start at zero.
+                y0[4 + 4 * j] = rs;
+                y0[5 + 4 * j] = rs * (pole.d11 + pole.d12);
+            }
+        }
         let mut last = l0;
-        let rhs = |x: f64, y: &[f64; 12]| {
+        let rhs = |x: f64, y: &[f64; N]| {
             let r = y[0];
             if !(r > 0.0) {
                 return None;
@@ -212,11 +219,16 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             let loc = invert(self.membrane, r / x, &xi, a, b, last)?;
             last = loc.l1;
             let lin = linearise(&loc, x, r, p);
-            let mut out = [0.0; 12];
+            let mut out = [0.0; N];
             out[..4].copy_from_slice(&lin.f);
-            for i in 0..4 {
-                out[4 + i] = lin.f_r[i] * y[4] + lin.f_q[i] * y[5];
-                out[8 + i] = lin.f_r[i] * y[8] + lin.f_q[i] * y[9] + lin.f_p[i];
+            for (j, param) in params.iter().enumerate() {
+                let o = 4 + 4 * j;
+                for i in 0..4 {
+                    out[o + i] = lin.f_r[i] * y[o] + lin.f_q[i] * y[o + 1];
+                    if *param == Param::Pressure {
+                        out[o + i] += lin.f_p[i];
+                    }
+                }
             }
             Some(out)
         };
@@ -226,8 +238,14 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
         let tolerances = Tolerances {
             rtol: tol,
             atol: |x: f64| {
-                let (a, b, free) = (tol * x, QUADRATURE_ATOL * tol, f64::INFINITY);
-                [a, a, b, b, free, free, free, free, free, free, free, free]
+                let mut a = [f64::INFINITY; N];
+                a[..4].copy_from_slice(&[
+                    tol * x,
+                    tol * x,
+                    QUADRATURE_ATOL * tol,
+                    QUADRATURE_ATOL * tol,
+                ]);
+                a
             },
         };
         let y1 = integrate(
@@ -247,20 +265,41 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             | StepFailure::TooManySteps { x } => ShotFailure { at_radius: x },
         })?;
         let pi = std::f64::consts::PI;
+        let mut sens = RimSensitivity {
+            radius_dl0: f64::NAN,
+            radius_dp: f64::NAN,
+            pole_height_dl0: f64::NAN,
+            pole_height_dp: f64::NAN,
+        };
+        for (j, param) in params.iter().enumerate() {
+            let o = 4 + 4 * j;
+            match param {
+                Param::PoleStretch => {
+                    sens.radius_dl0 = y1[o];
+                    sens.pole_height_dl0 = -y1[o + 2];
+                }
+                Param::Pressure => {
+                    sens.radius_dp = y1[o];
+                    sens.pole_height_dp = -y1[o + 2];
+                }
+            }
+        }
         Ok((
             RimState {
                 radius: y1[0],
                 pole_height: -y1[2],
                 volume: -pi * y1[3],
             },
-            RimSensitivity {
-                radius_dl0: y1[4],
-                radius_dp: y1[8],
-                pole_height_dl0: -y1[6],
-                pole_height_dp: -y1[10],
-            },
+            sens,
         ))
     }
+}
+
+/// A shooting parameter with respect to which sensitivities are integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Param {
+    PoleStretch,
+    Pressure,
 }
 
 /// Derivatives of the rim state with respect to the pole stretch and the pressure.
@@ -343,7 +382,9 @@ mod tests {
         };
         let tol = 1e-12;
         let mut st = Stats::default();
-        let (rim, sens) = mer.shoot_sensitive(l0, p, tol, &mut st).unwrap();
+        let (rim, sens) = mer
+            .shoot_sensitive::<12>(l0, p, tol, &[Param::PoleStretch, Param::Pressure], &mut st)
+            .unwrap();
         let plain = mer.shoot(l0, p, tol, &[], None, &mut st).unwrap();
         assert!((rim.radius - plain.radius).abs() < 1e-9);
         let h = 1e-5;

@@ -159,8 +159,7 @@ fn solve_at<M: MagnetTerm>(
     let limit = s.limit_point()?;
     let eq = match problem.control {
         Control::Pressure(p) => {
-            let l0 = s.pole_stretch_at(p.abs(), Some(&limit), None)?;
-            let eq = s.state(l0, p.abs(), grid)?;
+            let eq = s.equilibrium_at(p.abs(), Some(&limit), None, grid)?;
             if p < 0.0 { eq.mirrored() } else { eq }
         }
         Control::PoleStretch(l0) => {

@@ -13,7 +13,7 @@ use hmem_physics::MagnetTerm;
 
 use crate::error::SolverError;
 use crate::field::InternalField;
-use crate::meridian::{Meridian, Recorded, RimSensitivity, RimState};
+use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
 use crate::rk::Stats;
 use crate::roots::brent_root;
 use crate::solution::{Equilibrium, Fields, LimitPoint};
@@ -77,11 +77,29 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         0.01 * self.tol * self.k()
     }
 
+    /// A shot with the sensitivities to both λ0 and P.
     fn shot_sensitive(&self, l0: f64, p: f64) -> Option<(RimState, RimSensitivity)> {
+        let both = [Param::PoleStretch, Param::Pressure];
         let mut st = self.stats.get();
         let r = self
             .meridian
-            .shoot_sensitive(l0, p, self.rk_tol(), &mut st)
+            .shoot_sensitive::<12>(l0, p, self.rk_tol(), &both, &mut st)
+            .ok();
+        self.stats.set(st);
+        r
+    }
+
+    /// A shot with the sensitivity to one parameter only (8 equations instead of 12).
+    fn shot_sensitive_to(
+        &self,
+        l0: f64,
+        p: f64,
+        param: Param,
+    ) -> Option<(RimState, RimSensitivity)> {
+        let mut st = self.stats.get();
+        let r = self
+            .meridian
+            .shoot_sensitive::<8>(l0, p, self.rk_tol(), &[param], &mut st)
             .ok();
         self.stats.set(st);
         r
@@ -399,7 +417,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             .filter(|h| *h > k && *h < max)
             .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
         for _ in 0..30 {
-            let Some((rim, sens)) = self.shot_sensitive(l0, p) else {
+            let Some((rim, sens)) = self.shot_sensitive_to(l0, p, Param::PoleStretch) else {
                 break;
             };
             let miss = rim.radius - k;
@@ -425,6 +443,70 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             }
         };
         self.pole_stretch_bracketed(p, lim)
+    }
+
+    /// Load control with the fields: the equilibrium of the stable branch at pressure `p`
+    /// recorded on `grid`: [`Self::pole_stretch_at`]'s Newton iteration, whose last step is
+    /// taken by the recording shot, and checked by its landing on the ring.
+    pub fn equilibrium_at(
+        &self,
+        p: f64,
+        limit: Option<&LimitPoint>,
+        hint: Option<f64>,
+        grid: &[f64],
+    ) -> Result<Equilibrium, SolverError> {
+        if !p.is_finite() {
+            return Err(SolverError::NotFinite("pressure"));
+        }
+        let k = self.k();
+        if p == 0.0 {
+            return self.state(k, 0.0, grid);
+        }
+        if let Some(lim) = limit.filter(|l| p > l.pressure) {
+            return Err(SolverError::AboveLimitPressure {
+                pressure: p,
+                limit_pressure: lim.pressure,
+            });
+        }
+        let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
+        let mut l0 = hint
+            .filter(|h| *h > k && *h < max)
+            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
+        for _ in 0..30 {
+            let Some((rim, sens)) = self.shot_sensitive_to(l0, p, Param::PoleStretch) else {
+                break;
+            };
+            let miss = rim.radius - k;
+            if !(sens.radius_dl0 > 0.0) {
+                break; // past the fold
+            }
+            let step = -miss / sens.radius_dl0;
+            let next = l0 + step;
+            let converged = miss.abs() <= self.ftol() || self.newton_done(step, l0);
+            if converged {
+                if !(next > k && next <= max) {
+                    break;
+                }
+                let eq = self.state(next, p, grid)?;
+                let rim_miss = eq.fields.r.last().map_or(f64::INFINITY, |r| r - k);
+                if rim_miss.abs() <= 0.1 * self.tol * k {
+                    return Ok(eq);
+                }
+                l0 = next;
+                continue;
+            }
+            l0 = next.clamp(k + 0.5 * (l0 - k), k + 2.0 * (l0 - k));
+        }
+        let computed;
+        let lim = match limit {
+            Some(l) => l,
+            None => {
+                computed = self.limit_point_near(None, hint)?;
+                &computed
+            }
+        };
+        let l0 = self.pole_stretch_bracketed(p, lim)?;
+        self.state(l0, p, grid)
     }
 
     /// The robust fallback of [`Self::pole_stretch_at`]: Brent between flat and fold.
