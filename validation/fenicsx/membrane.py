@@ -1,0 +1,591 @@
+"""Axisymmetric hard-magnetic elastomer membrane (notes/model.md sections 2-6) in DOLFINx.
+
+Unknowns on the reference interval R in [0, 1]:  u = r/R (hoop stretch) and z, both
+Lagrange P``degree`` (default P4).  Energy per reference volume / G
+
+    W = ga/2 (l1^2 + l2^2 + l3^2 - 3)
+      + sum_b gb/2 (l1^2 xi1^-2 + l2^2 xi2^-2 + l3^2 xi1^2 xi2^2 - 3) + W_mag,
+    l1^2 = r'^2 + z'^2,  l2 = u,  l3 = 1/(l1 l2),  r' = u + R u',
+    W_mag = kappa/2 l3^2 (qu2024) | -m l3 cos(phi) (zhao2019) | -m cos(phi) (yan2023),
+    cos(phi) = r'/l1,
+
+total potential  Pi = int_0^1 (W R + P r^2 z' / 2) dR  (= int W R dR - P V).
+BCs: u(1) = k, z(1) = 0 (Dirichlet); the pole conditions are natural (weight R).
+Residual and Jacobian come from ufl.derivative; Newton is PETSc SNES (NonlinearProblem).
+
+Load control: P given.  Displacement control: z(0) = h is an extra Dirichlet condition and
+P is the unknown that makes the pole reaction (the unconstrained residual of the z-equation
+at the pole dof) vanish: a secant iteration on the scalar P around SNES solves.
+
+Maxwell branches: xi1, xi2 live in a quadrature space (the same Gauss rule as the energy
+integral); classic RK4 in time with an equilibrium solve at every stage.
+
+Instability time: along the creep path at constant P, with P_eq(xi, h) the
+displacement-controlled pressure for internal variables xi and pole height h,
+    g = dt/dh = -dP_eq/dh / (dP_eq/dxi . xi_dot),   dxi/dt = xi_dot,
+and g is smooth through the fold, where it vanishes: t(h) has its maximum t_c there.  The
+path (t, h, xi) is integrated by classic RK4 in the arclength s of the curve (t, alpha h),
+dt/ds = g / sqrt(g^2 + alpha^2), dh/ds = 1 / sqrt(g^2 + alpha^2) (uniform ds), until g
+changes sign; a secant on the length of the last step puts g = 0 exactly.  g comes from the
+linearized bordered system (two LU solves, `_dtdh_exact`); `_dtdh` (4-point differences of
+converged solves) is kept as a cross-check (agrees to ~1e-11).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from common import SNES_OPTIONS, SolveError, jit_options  # imports mpi4py first
+from mpi4py import MPI
+
+import basix
+import basix.ufl
+import dolfinx
+import ufl
+from dolfinx import fem
+from dolfinx import mesh as dmesh
+from dolfinx.fem.petsc import NonlinearProblem
+
+MAGNET_MODELS = ("qu2024", "zhao2019", "yan2023")
+# Not an hmem model: zhao2019 plus the transverse-shear relaxation -(m^2/2) sin^2(phi), the
+# thin limit of the 3D Zhao energy when the material fibre may shear (see README).
+# yan2023_shear_relaxed: -m cos(phi) - (m^2/2) sin^2(phi) / (l1 + l3)^2, the leading-order
+# (in m) shear relaxation of the 3D polar-rotation energy.
+DIAGNOSTIC_MODELS = ("zhao2019_shear_relaxed", "yan2023_shear_relaxed")
+_counter = [0]
+
+
+def _fd(fun, x0, eps):
+    """4-point central difference of fun at x0 (error O(eps^4))."""
+    f1p, f1m = fun(x0 + eps), fun(x0 - eps)
+    f2p, f2m = fun(x0 + 2 * eps), fun(x0 - 2 * eps)
+    return (8.0 * (f1p - f1m) - (f2p - f2m)) / (12.0 * eps)
+
+
+class Membrane:
+    def __init__(self, ne, degree=4, k=1.0, magnet=None, coupling=0.0, branches=(),
+                 qdeg=None):
+        t0 = time.perf_counter()
+        _counter[0] += 1
+        self.tag = f"m{_counter[0]}_"
+        self.ne, self.degree, self.k = ne, degree, float(k)
+        self.branches = [(float(f), float(tau)) for f, tau in branches]
+        self.msh = dmesh.create_interval(MPI.COMM_SELF, ne, [0.0, 1.0])
+        self.V = fem.functionspace(self.msh, basix.ufl.element("Lagrange", "interval", degree,
+                                                               shape=(2,)))
+        self.w = fem.Function(self.V)
+        qdeg = qdeg or 2 * degree + 4
+        self.qdeg = qdeg
+        md = {"quadrature_degree": qdeg, "quadrature_scheme": "default"}
+        dx = ufl.Measure("dx", domain=self.msh, metadata=md)
+        self.Q = fem.functionspace(self.msh, basix.ufl.quadrature_element(
+            "interval", value_shape=(), scheme="default", degree=qdeg))
+        self.xi = []
+        for _ in self.branches:
+            x1, x2 = fem.Function(self.Q), fem.Function(self.Q)
+            x1.x.array[:] = 1.0
+            x2.x.array[:] = 1.0
+            self.xi.append((x1, x2))
+
+        X = ufl.SpatialCoordinate(self.msh)[0]
+        u, z = self.w[0], self.w[1]
+        rp = u + X * u.dx(0)
+        zp = z.dx(0)
+        ga = 1.0 - sum(f for f, _ in self.branches)
+        self.coupling = float(coupling)
+        c = self.cc = fem.Constant(self.msh, self.coupling)
+        self.magnet = magnet
+        if magnet not in (None,) + MAGNET_MODELS + DIAGNOSTIC_MODELS:
+            raise ValueError(f"unknown magnet model {magnet!r}")
+
+        def energy(rp, zp, u):
+            """W(r', z', l2 = u) per reference volume / G."""
+            l1s = rp**2 + zp**2
+            l2s = u**2
+            l3s = 1.0 / (l1s * l2s)
+            W = ga / 2 * (l1s + l2s + l3s - 3)
+            for (f, _), (x1, x2) in zip(self.branches, self.xi):
+                W += f / 2 * (l1s / x1**2 + l2s / x2**2 + l3s * x1**2 * x2**2 - 3)
+            if magnet == "qu2024":
+                W += 0.5 * c * l3s
+            elif magnet == "zhao2019":
+                W += -c * rp / (l1s * u)          # -m l3 cos(phi) = -m r'/(l1^2 l2)
+            elif magnet == "yan2023":
+                W += -c * rp / ufl.sqrt(l1s)      # -m cos(phi)
+            elif magnet == "yan2023_shear_relaxed":
+                l1 = ufl.sqrt(l1s)
+                W += -c * rp / l1 - 0.5 * c**2 * zp**2 / l1s / (l1 + 1.0 / (l1 * u))**2
+            elif magnet == "zhao2019_shear_relaxed":
+                W += -c * rp / (l1s * u) - 0.5 * c**2 * zp**2 / l1s
+            return W
+
+        W = energy(rp, zp, u)
+        l1s = rp**2 + zp**2
+        l2s = u**2
+        l3s = 1.0 / (l1s * l2s)
+        # total hoop Cauchy stress / G: sigma2 = l2 dW/dl2 at fixed (r', z')
+        uv = ufl.variable(u)
+        sigma2 = u * ufl.diff(energy(rp, zp, uv), uv)
+        self.P = fem.Constant(self.msh, 0.0)
+        r = X * u
+        Pi = (W * X + 0.5 * self.P * r**2 * zp) * dx
+        v = ufl.TestFunction(self.V)
+        F = ufl.derivative(Pi, self.w, v)
+        J = ufl.derivative(F, self.w, ufl.TrialFunction(self.V))
+
+        # boundary conditions
+        fdim = 0
+        rim = dmesh.locate_entities_boundary(self.msh, fdim, lambda x: np.isclose(x[0], 1.0))
+        pole = dmesh.locate_entities_boundary(self.msh, fdim, lambda x: np.isclose(x[0], 0.0))
+        self.kc = fem.Constant(self.msh, self.k)
+        self.hc = fem.Constant(self.msh, 0.1)
+        zero = fem.Constant(self.msh, 0.0)
+        d_u1 = fem.locate_dofs_topological(self.V.sub(0), fdim, rim)
+        d_z1 = fem.locate_dofs_topological(self.V.sub(1), fdim, rim)
+        d_z0 = fem.locate_dofs_topological(self.V.sub(1), fdim, pole)
+        bc_rim = [fem.dirichletbc(self.kc, d_u1, self.V.sub(0)),
+                  fem.dirichletbc(zero, d_z1, self.V.sub(1))]
+        bc_pole = fem.dirichletbc(self.hc, d_z0, self.V.sub(1))
+        jo = jit_options()
+        self.load_problem = NonlinearProblem(F, self.w, bcs=bc_rim, J=J,
+                                             petsc_options_prefix=self.tag + "load_",
+                                             petsc_options=SNES_OPTIONS, jit_options=jo)
+        self.disp_problem = NonlinearProblem(F, self.w, bcs=bc_rim + [bc_pole], J=J,
+                                             petsc_options_prefix=self.tag + "disp_",
+                                             petsc_options=SNES_OPTIONS, jit_options=jo)
+        self.F_form = fem.form(F, jit_options=jo)
+        self.J_form = fem.form(J, jit_options=jo)
+        self.bcs_disp = bc_rim + [bc_pole]
+        self.bc_dofs = np.concatenate([bc.dof_indices()[0] for bc in self.bcs_disp])
+        # directional derivative of the residual with respect to the internal variables
+        self.dxi = []
+        dF = None
+        for x1, x2 in self.xi:
+            d1, d2 = fem.Function(self.Q), fem.Function(self.Q)
+            self.dxi.append((d1, d2))
+            term = ufl.derivative(F, x1, d1) + ufl.derivative(F, x2, d2)
+            dF = term if dF is None else dF + term
+        self.dF_xi_form = fem.form(dF, jit_options=jo) if dF is not None else None
+        self._ksp = None
+        self.vol_form = fem.form(-math.pi * r**2 * zp * dx, jit_options=jo)
+
+        # pole dofs (unrolled indices into w.x.array)
+        Vu, mu = self.V.sub(0).collapse()
+        Vz, mz = self.V.sub(1).collapse()
+        mu, mz = np.asarray(mu).ravel(), np.asarray(mz).ravel()
+        iu = int(np.argmin(np.abs(Vu.tabulate_dof_coordinates()[:, 0])))
+        iz = int(np.argmin(np.abs(Vz.tabulate_dof_coordinates()[:, 0])))
+        self.dof_u0 = int(mu[iu])
+        self.dof_z0 = int(mz[iz])
+        self.Xz = Vz.tabulate_dof_coordinates()[:, 0].copy()
+        self.mu, self.mz = np.asarray(mu), np.asarray(mz)
+
+        # stretches at the quadrature points of Q
+        pts, _ = basix.make_quadrature(basix.CellType.interval, qdeg)
+        self.nq = pts.shape[0]
+        self.cells = np.arange(self.msh.topology.index_map(1).size_local, dtype=np.int32)
+        self.stretch_expr = fem.Expression(ufl.as_vector([l1s, l2s, l3s]), pts,
+                                           jit_options=jo)
+        self.qdofs = self.Q.dofmap.list[self.cells]          # (ncells, nq)
+        self.rim_expr = fem.Expression(ufl.as_vector([rp, zp, X]), np.array([[0.0], [1.0]]),
+                                       jit_options=jo)
+        self.sigma2_expr = fem.Expression(sigma2, pts, jit_options=jo)
+        # Make sure everything is compiled now (compile time measured separately).
+        fem.assemble_scalar(self.vol_form)
+        self.compile_seconds = time.perf_counter() - t0
+        self.P_now = 0.0
+        self.snes_solves = 0
+        self.tangent = "exact"   # or "fd" (4-point differences of converged solves)
+
+    # ------------------------------------------------------------------ basics
+    def set_initial_dome(self, h0):
+        Xu = self.Xz  # same dof coordinates for both components
+        self.w.x.array[self.mu] = self.k
+        self.w.x.array[self.mz] = h0 * (1.0 - Xu**2)
+        self.w.x.scatter_forward()
+
+    def _run(self, problem, what):
+        problem.solve()
+        self.snes_solves += 1
+        reason = problem.solver.getConvergedReason()
+        its = problem.solver.getIterationNumber()
+        if reason <= 0 or not np.all(np.isfinite(self.w.x.array)):
+            raise SolveError(f"SNES failed ({what}): converged reason {reason} after {its} "
+                             f"iterations; P={self.P.value}, h={self.hc.value}")
+        self.w.x.scatter_forward()
+        return its
+
+    def pole_height(self):
+        return float(self.w.x.array[self.dof_z0])
+
+    def pole_stretch(self):
+        return float(self.w.x.array[self.dof_u0])
+
+    def volume(self):
+        return float(fem.assemble_scalar(self.vol_form))
+
+    def rim_angle_deg(self):
+        """-phi(1) in degrees: 90 = vertical at the rim, > 90 = overhanging (r'(1) < 0)."""
+        a = self.rim_expr.eval(self.msh, self.cells).reshape(len(self.cells), 2, 3)
+        idx = np.argmax(a[:, 1, 2])
+        rp, zp = a[idx, 1, 0], a[idx, 1, 1]
+        return float(math.degrees(math.atan2(-zp, rp))), float(rp)
+
+    def min_hoop_stress(self):
+        """min of sigma2 over the quadrature points (< 0: a wrinkling region)."""
+        a = self.sigma2_expr.eval(self.msh, self.cells)
+        return float(np.min(a))
+
+    def stretches_q(self):
+        """(l1^2, l2^2, l3^2) at the dofs of Q (arrays in Q dof order)."""
+        a = self.stretch_expr.eval(self.msh, self.cells).reshape(len(self.cells), self.nq, 3)
+        out = np.empty((3, self.Q.dofmap.index_map.size_local))
+        for j in range(3):
+            out[j, self.qdofs.ravel()] = a[:, :, j].ravel()
+        return out
+
+    def get_xi(self):
+        return [np.array([x1.x.array.copy(), x2.x.array.copy()]) for x1, x2 in self.xi]
+
+    def set_xi(self, xs):
+        for (x1, x2), a in zip(self.xi, xs):
+            x1.x.array[:] = a[0]
+            x2.x.array[:] = a[1]
+
+    def xi_rates(self):
+        l1s, l2s, l3s = self.stretches_q()
+        out = []
+        for (f, tau), (x1, x2) in zip(self.branches, self.xi):
+            a, b = x1.x.array, x2.x.array
+            e1, e2, e3 = l1s / a**2, l2s / b**2, l3s * a**2 * b**2
+            out.append(np.array([a / (6 * tau) * (2 * e1 - e2 - e3),
+                                 b / (6 * tau) * (2 * e2 - e1 - e3)]))
+        return out
+
+    # ------------------------------------------------------------- load control
+    def solve_load(self, P):
+        self.P.value = P
+        self.P_now = P
+        self._run(self.load_problem, "load control")
+
+    # ----------------------------------------------------- displacement control
+    def reaction(self):
+        b = fem.assemble_vector(self.F_form)
+        return float(b.array[self.dof_z0])
+
+    def _solve_h_at_P(self, P):
+        self.P.value = P
+        self._run(self.disp_problem, "displacement control")
+        return self.reaction()
+
+    def solve_height(self, h, P0, P1=None, rtol=1e-13, maxit=40):
+        """Pressure P and state with pole height h: secant on the pole reaction."""
+        self.hc.value = h
+        if P1 is None:
+            P1 = P0 * (1 + 1e-4) + 1e-6
+        w0 = self.w.x.array.copy()
+        f0 = self._solve_h_at_P(P0)
+        f1 = self._solve_h_at_P(P1)
+        for it in range(maxit):
+            if f1 == f0:
+                break
+            P2 = P1 - f1 * (P1 - P0) / (f1 - f0)
+            P0, f0 = P1, f1
+            P1 = P2
+            f1 = self._solve_h_at_P(P1)
+            if abs(P1 - P0) <= rtol * abs(P1) + 1e-300 or f1 == 0.0:
+                break
+        else:
+            self.w.x.array[:] = w0
+            raise SolveError(f"pressure secant did not converge at h={h}")
+        self.P_now = P1
+        return P1
+
+    # ------------------------------------------------------------------ paths
+    def start(self, h0=0.1, P_guess=None):
+        self.set_initial_dome(h0)
+        if P_guess is None:
+            P_guess = 0.015 + 2.0 * (self.k - 1.0) * h0
+        return self.solve_height(h0, P_guess, P_guess * 1.2)
+
+    def trace(self, dh=0.05, h_start=0.1, stop=None, hmax=5.0):
+        """Displacement-controlled path from a small dome. Yields (h, P, state) lists."""
+        hs, Ps, ws = [], [], []
+        P = self.start(h_start)
+        hs.append(h_start), Ps.append(P), ws.append(self.w.x.array.copy())
+        h = h_start
+        while h < hmax:
+            h = h + dh
+            if len(Ps) >= 2:
+                Pg = 2 * Ps[-1] - Ps[-2]
+                self.w.x.array[:] = 2 * ws[-1] - ws[-2]
+                P = self.solve_height(h, Pg, Pg + 1e-4 * dh)
+            else:
+                P = self.solve_height(h, Ps[-1], Ps[-1] * 1.05 + 1e-6)
+            hs.append(h), Ps.append(P), ws.append(self.w.x.array.copy())
+            if stop is not None and stop(hs, Ps):
+                break
+        return hs, Ps, ws
+
+    def equilibrium(self, Ptarget, dh=0.05, ramp_steps=8):
+        """Load-controlled equilibrium on the stable (first) branch at Ptarget.
+
+        With a magnetic term the path is: trace the field-free membrane to Ptarget, then
+        ramp the coupling from 0 to its value under load control (the flat start is
+        compressive for some signs of the coupling, e.g. qu2024 with kappa > 0)."""
+        if self.magnet is not None and self.coupling != 0.0:
+            self.cc.value = 0.0
+            self._equilibrium0(Ptarget, dh)
+            c_done, c_step = 0.0, self.coupling / ramp_steps
+            while c_done != self.coupling:
+                c_try = c_done + c_step
+                if (c_try - self.coupling) * c_step > 0:
+                    c_try = self.coupling
+                w0 = self.w.x.array.copy()
+                self.cc.value = c_try
+                try:
+                    self.solve_load(Ptarget)
+                    c_done = c_try
+                except SolveError:
+                    self.w.x.array[:] = w0
+                    c_step /= 2
+                    if abs(c_step) < abs(self.coupling) * 1e-4:
+                        raise
+            return self.pole_height()
+        return self._equilibrium0(Ptarget, dh)
+
+    def _equilibrium0(self, Ptarget, dh):
+        def stop(hs, Ps):
+            return Ps[-1] >= Ptarget or (len(Ps) > 2 and Ps[-1] < Ps[-2])
+        hs, Ps, ws = self.trace(dh=dh, stop=stop)
+        if Ps[-1] < Ptarget:
+            raise SolveError(f"P={Ptarget} is above the limit pressure (max traced {max(Ps)})")
+        i = len(Ps) - 1
+        if i == 0:
+            self.w.x.array[:] = ws[0]
+        else:
+            s = (Ptarget - Ps[i - 1]) / (Ps[i] - Ps[i - 1])
+            self.w.x.array[:] = (1 - s) * ws[i - 1] + s * ws[i]
+        self.w.x.scatter_forward()
+        self.solve_load(Ptarget)
+        return self.pole_height()
+
+    def limit_point(self, dh=0.05, hs=None, Ps=None, ws=None, h_start=0.1):
+        """Maximum of P(h) along the branch: (P_lim, h_lim, stretch_lim, rim angle data)."""
+        if hs is None:
+            hs, Ps, ws = self.trace(dh=dh, h_start=h_start,
+                                    stop=lambda hs, Ps: len(Ps) > 2 and Ps[-1] < Ps[-2])
+        else:
+            hs, Ps, ws = list(hs), list(Ps), list(ws)
+            h = hs[-1]
+            while not (len(Ps) > 2 and Ps[-1] < Ps[-2]):
+                h += dh
+                self.w.x.array[:] = 2 * ws[-1] - ws[-2]
+                Pg = 2 * Ps[-1] - Ps[-2]
+                P = self.solve_height(h, Pg, Pg + 1e-4 * dh)
+                hs.append(h), Ps.append(P), ws.append(self.w.x.array.copy())
+        H = np.array(hs[-3:])
+        Pv = np.array(Ps[-3:])
+        cq = np.polyfit(H, Pv, 2)
+        hc = -cq[1] / (2 * cq[0])
+        bank_h, bank_w, bank_P = list(hs), list(ws), list(Ps)
+
+        def P_at(h):
+            j = int(np.argmin(np.abs(np.array(bank_h) - h)))
+            self.w.x.array[:] = bank_w[j]
+            P = self.solve_height(h, bank_P[j], bank_P[j] + 1e-7)
+            bank_h.append(h), bank_w.append(self.w.x.array.copy()), bank_P.append(P)
+            return P
+
+        for delta in (dh / 4, dh / 40, dh / 400):
+            hh = hc + delta * np.linspace(-1, 1, 5)
+            pp = np.array([P_at(x) for x in hh])
+            c4 = np.polyfit((hh - hc) / delta, pp, 4)
+            d = np.polyder(c4)
+            roots = [x.real for x in np.roots(d) if abs(x.imag) < 1e-12 and abs(x.real) < 1.5]
+            if not roots:
+                raise SolveError("limit point refinement failed")
+            s = min(roots, key=abs)
+            hc = hc + s * delta
+        Plim = P_at(hc)
+        return Plim, hc, self.pole_stretch()
+
+    # ------------------------------------------------------------------ creep
+    def creep(self, P, outputs, dt):
+        """RK4 in t at constant P; returns {t: (pole height, stretch, volume)}."""
+        self.equilibrium(P)
+        xs = self.get_xi()
+        t = 0.0
+        res = {}
+        outs = sorted(outputs)
+        tend = outs[-1]
+
+        def rate(xstate):
+            self.set_xi(xstate)
+            self.solve_load(P)
+            return self.xi_rates()
+
+        def axpy(a, xs, ks):
+            return [x + a * kk for x, kk in zip(xs, ks)]
+
+        for to in outs:
+            n = int(round((to - t) / dt))
+            if n <= 0 or abs(n * dt - (to - t)) > 1e-9 * max(1.0, to):
+                raise ValueError(f"dt={dt} does not divide output interval to {to}")
+            for _ in range(n):
+                k1 = rate(xs)
+                k2 = rate(axpy(dt / 2, xs, k1))
+                k3 = rate(axpy(dt / 2, xs, k2))
+                k4 = rate(axpy(dt, xs, k3))
+                xs = [x + dt / 6 * (a + 2 * b + 2 * c + d)
+                      for x, a, b, c, d in zip(xs, k1, k2, k3, k4)]
+            t = to
+            self.set_xi(xs)
+            self.solve_load(P)
+            res[to] = (self.pole_height(), self.pole_stretch(), self.volume())
+        return res
+
+    # ------------------------------------------------------- instability time
+    def _Peq(self, xs, h, Pg):
+        self.set_xi(xs)
+        return self.solve_height(h, Pg, Pg * (1 + 1e-9))
+
+    def _dtdh(self, t, xs, h, P, eps_h=1e-3, eps_t=1e-3):
+        """(dt/dh, dxi/dt) at (xi, h) on the constant-P creep path."""
+        w_base = None
+        self._Peq(xs, h, P)
+        w_base = self.w.x.array.copy()
+        self.set_xi(xs)
+        f = self.xi_rates()
+
+        def Ph(hh):
+            self.w.x.array[:] = w_base
+            return self._Peq(xs, hh, P)
+
+        def Pxi(e):
+            self.w.x.array[:] = w_base
+            return self._Peq([x + e * ff for x, ff in zip(xs, f)], h, P)
+
+        dPdh = _fd(Ph, h, eps_h)
+        dPdt = _fd(Pxi, 0.0, eps_t)
+        self.w.x.array[:] = w_base
+        self.set_xi(xs)
+        return -dPdh / dPdt, f
+
+    def _dtdh_exact(self, t, xs, h, P):
+        """(dt/dh, xi_dot) from the linearized displacement-controlled problem.
+
+        With the full Jacobian J (no BCs), e = pole-z unit vector and c = dF/dxi[xi_dot]:
+        y_h solves J_D y_h = -J e, y_c solves J_D y_c = -c (J_D: J with the rim and pole
+        rows/columns of the displacement-controlled problem replaced by identity, zero
+        right-hand side there).  The pole row gives
+            dP/dh = -(J (e + y_h))_p / D,   dP/dxi[xi_dot] = -((J y_c)_p + c_p) / D,
+        (D the common pressure coefficient), so dt/dh = -(J (e + y_h))_p / ((J y_c)_p + c_p).
+        """
+        from petsc4py import PETSc
+        import dolfinx.fem.petsc as fp
+        self._Peq(xs, h, P)
+        self.set_xi(xs)
+        f = self.xi_rates()
+        for (d1, d2), ff in zip(self.dxi, f):
+            d1.x.array[:] = ff[0]
+            d2.x.array[:] = ff[1]
+        Jf = fp.assemble_matrix(self.J_form)
+        Jf.assemble()
+        JD = fp.assemble_matrix(self.J_form, bcs=self.bcs_disp)
+        JD.assemble()
+        if self._ksp is None:
+            self._ksp = PETSc.KSP().create(MPI.COMM_SELF)
+            self._ksp.setType("preonly")
+            self._ksp.getPC().setType("lu")
+        self._ksp.setOperators(JD)
+        e = Jf.createVecRight()
+        e.set(0.0)
+        e.setValue(self.dof_z0, 1.0)
+        e.assemble()
+        Je = Jf.createVecLeft()
+        Jf.mult(e, Je)
+        rhs_h = Je.copy()
+        rhs_h.scale(-1.0)
+        c = fp.assemble_vector(self.dF_xi_form)
+        c.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        rhs_c = c.copy()
+        rhs_c.scale(-1.0)
+        for v in (rhs_h, rhs_c):
+            v.setValues(self.bc_dofs.astype(np.int32), np.zeros(len(self.bc_dofs)))
+            v.assemble()
+        yh, yc = Jf.createVecRight(), Jf.createVecRight()
+        self._ksp.solve(rhs_h, yh)
+        self._ksp.solve(rhs_c, yc)
+        if self._ksp.getConvergedReason() < 0:
+            raise SolveError("linear solve for the creep-path tangent failed")
+        yh.axpy(1.0, e)
+        t1, t2 = Jf.createVecLeft(), Jf.createVecLeft()
+        Jf.mult(yh, t1)
+        Jf.mult(yc, t2)
+        Nh = t1.getValue(self.dof_z0)
+        Nc = t2.getValue(self.dof_z0) + c.getValue(self.dof_z0)
+        for o in (Jf, JD, e, Je, rhs_h, rhs_c, c, yh, yc, t1, t2):
+            o.destroy()
+        return -Nh / Nc, f
+
+    def _rhs_s(self, y, P, alpha):
+        """d/ds of (t, h, xi) along the arclength s of the curve (t, alpha h)."""
+        t, h, xs = y
+        if self.tangent == "exact":
+            g, f = self._dtdh_exact(t, xs, h, P)
+        else:
+            g, f = self._dtdh(t, xs, h, P)
+        nrm = math.sqrt(g * g + alpha * alpha)
+        dts, dhs = g / nrm, 1.0 / nrm
+        return (dts, dhs, [dts * ff for ff in f]), g
+
+    def _rk4_s(self, y, ds, P, alpha, first=None):
+        def add(y, a, k):
+            return (y[0] + a * k[0], y[1] + a * k[1], [x + a * kk for x, kk in zip(y[2], k[2])])
+        k1 = first if first is not None else self._rhs_s(y, P, alpha)[0]
+        k2 = self._rhs_s(add(y, ds / 2, k1), P, alpha)[0]
+        k3 = self._rhs_s(add(y, ds / 2, k2), P, alpha)[0]
+        k4 = self._rhs_s(add(y, ds, k3), P, alpha)[0]
+        return (y[0] + ds / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+                y[1] + ds / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
+                [x + ds / 6 * (a + 2 * b + 2 * c + d)
+                 for x, a, b, c, d in zip(y[2], k1[2], k2[2], k3[2], k4[2])])
+
+    def instability_time(self, P, ds, alpha=10.0, max_steps=5000):
+        """t_c at constant P: maximum of t along the creep path (see module doc).
+
+        The path (t, h, xi) is integrated by RK4 in the arclength s of (t, alpha*h), which
+        is smooth through the fold; t_c is where dt/dh = 0, located by a secant on the
+        length of the last step."""
+        h0 = self.equilibrium(P)
+        y = (0.0, h0, self.get_xi())
+        k, g = self._rhs_s(y, P, alpha)
+        if g <= 0:
+            raise SolveError("dt/dh <= 0 at t=0: P above the instantaneous limit pressure")
+        steps = 0
+        while True:
+            yn = self._rk4_s(y, ds, P, alpha, first=k)
+            kn, gn = self._rhs_s(yn, P, alpha)
+            steps += 1
+            if gn <= 0:
+                break
+            y, k, g = yn, kn, gn
+            if steps > max_steps:
+                raise SolveError(f"no instability found within {max_steps} steps")
+        s0, g0, s1, g1 = 0.0, g, ds, gn
+        for _ in range(40):
+            sn = s1 - g1 * (s1 - s0) / (g1 - g0)
+            ys = self._rk4_s(y, sn, P, alpha, first=k)
+            _, gs = self._rhs_s(ys, P, alpha)
+            s0, g0, s1, g1 = s1, g1, sn, gs
+            if abs(s1 - s0) < 1e-12 * ds or gs == 0.0:
+                break
+        else:
+            raise SolveError("secant for the instability point did not converge")
+        tc, hc = ys[0], ys[1]
+        self._Peq(ys[2], hc, P)
+        return tc, hc, steps, self.pole_stretch()

@@ -1,0 +1,43 @@
+#!/usr/bin/env python3
+"""Print the FEniCSx fixtures as Markdown tables: python table.py [FIXTURE_DIR]."""
+import json
+import pathlib
+import sys
+
+d = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else
+                 pathlib.Path(__file__).resolve().parents[2] / "fixtures" / "fenicsx")
+print("| case | quantity | value | refinement change | coarse -> fine |")
+print("|---|---|---|---|---|")
+for f in sorted(d.glob("*.json")):
+    if f.name == "thin_solid.json":
+        continue
+    doc = json.loads(f.read_text())
+    for q, e in doc["quantities"].items():
+        c = e["coarse"]
+        lev = f"P{e['degree']} {c['mesh']}->{e['mesh']}"
+        if e.get("dt"):
+            lev += f", dt {c['dt']}->{e['dt']}"
+        if e.get("ds"):
+            lev += f", ds {c['ds']}->{e['ds']}"
+        print(f"| {doc['scene']} | {q} | {e['value']:.12g} | {e['refinement_change']:.1e} | {lev} |")
+ts = d / "thin_solid.json"
+if ts.exists():
+    doc = json.loads(ts.read_text())
+    print()
+    print("| scene | membrane z(0) | H | solid mid-surface z(0) | difference | diff/H | "
+          "refinement change | diff to shear-relaxed membrane |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, e in doc["cases"].items():
+        for s in e["solid"]:
+            x = s.get("difference_to_shear_relaxed")
+            xs = f"{x:.4e}" if x is not None else ""
+            print(f"| {name} | {e['membrane_pole_height']:.10f} | {s['thickness']} | "
+                  f"{s['mid_pole_height']:.10f} | {s['difference']:.4e} | "
+                  f"{s['difference_over_H']:.4f} | {s['refinement_change']:.1e} | {xs} |")
+    print()
+    print("| scene | ratios diff(H)/diff(H/2) | ratios (shear-relaxed membrane) |")
+    print("|---|---|---|")
+    for name, e in doc["summary"].items():
+        r = ", ".join(f"{v:.4f}" for v in e["ratios"])
+        rx = ", ".join(f"{v:.4f}" for v in e.get("ratios_shear_relaxed", []))
+        print(f"| {name} | {r} | {rx} |")
