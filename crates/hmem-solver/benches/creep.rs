@@ -36,8 +36,16 @@ fn bench(c: &mut Criterion) {
         radial_steps: 400,
     };
     for (name, p, method) in [
-        ("creep P=0.9 to t=40, default tol=1e-6", 0.9, Method::Adaptive),
-        ("creep P=1.0 to t_c, default tol=1e-6", 1.0, Method::Adaptive),
+        (
+            "creep P=0.9 to t=40, default tol=1e-6",
+            0.9,
+            Method::Adaptive,
+        ),
+        (
+            "creep P=1.0 to t_c, default tol=1e-6",
+            1.0,
+            Method::Adaptive,
+        ),
         ("creep P=0.9 to t=40, qu2024 dt=0.01 M=400", 0.9, paper),
         ("creep P=1.0 to t_c, qu2024 dt=0.01 M=400", 1.0, paper),
     ] {

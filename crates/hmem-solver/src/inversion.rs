@@ -29,6 +29,8 @@ impl Local {
 }
 
 const MAX_ITER: usize = 60;
+/// The 2 × 2 iteration starts from the tangent solution, a few steps from its answer.
+const MAX_ITER_ROTATING: usize = 25;
 
 /// Solves for (λ1, φ) given (A, B), λ2 and the internal variables, starting from `l1_guess`.
 /// Returns `None` if no tensile solution is found (the state left the physical domain).
@@ -135,7 +137,7 @@ fn invert_rotating<M: MagnetTerm>(
     mut phi: f64,
 ) -> Option<Local> {
     let scale = 1.0 + a.hypot(b);
-    for _ in 0..MAX_ITER {
+    for _ in 0..MAX_ITER_ROTATING {
         let s = Stretch::new(l1, l2, phi);
         let e = m.energy(&s, xi);
         let (sin, cos) = phi.sin_cos();
@@ -157,7 +159,10 @@ fn invert_rotating<M: MagnetTerm>(
         let j21 = e.d1phi / l1 - e.dphi / (l1 * l1);
         let j22 = e.dphiphi / l1 + along;
         let det = j11 * j22 - j12 * j21;
-        if !(det.is_finite() && det != 0.0) {
+        // A non-positive Jacobian means the point's energy is not convex in (r', z'): an
+        // opposing field stronger than the tension, where a membrane would flip or wrinkle.
+        // There is no tension solution to find; fail at once.
+        if !(det > 0.0 && j11 > 0.0 && det.is_finite()) {
             return None;
         }
         let mut d1 = (f1 * j22 - f2 * j12) / det;

@@ -66,6 +66,16 @@ pub fn pole_start_radius(tol: f64) -> f64 {
     (0.1 * tol.sqrt()).min(1e-3)
 }
 
+impl<M: MagnetTerm, F: InternalField> Clone for Meridian<'_, M, F> {
+    fn clone(&self) -> Self {
+        Self {
+            membrane: self.membrane,
+            field: self.field,
+            prestretch: self.prestretch,
+        }
+    }
+}
+
 impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
     /// Integrates from the pole (stretch `l0`) to the rim at pressure `p`.
     ///

@@ -175,7 +175,7 @@ pub fn integrate<const N: usize>(
         if !ok {
             rhs_failures += 1;
             stats.rejected += 1;
-            if rhs_failures > 30 {
+            if rhs_failures > 8 {
                 return Err(StepFailure::Rhs { x });
             }
             h *= 0.25;

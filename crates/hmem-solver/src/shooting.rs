@@ -469,9 +469,10 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             });
         }
         let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
-        let mut l0 = hint
-            .filter(|h| *h > k && *h < max)
-            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
+        let mut l0 = match hint.filter(|h| *h > k && *h < max) {
+            Some(h) => h,
+            None => self.preview(p, limit),
+        };
         for _ in 0..30 {
             let Some((rim, sens)) = self.shot_sensitive_to(l0, p, Param::PoleStretch) else {
                 break;
@@ -507,6 +508,30 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         };
         let l0 = self.pole_stretch_bracketed(p, lim)?;
         self.state(l0, p, grid)
+    }
+
+    /// A first pole stretch for Newton at pressure `p` without a hint: the spherical-cap
+    /// estimate, refined by a coarse-tolerance solve when the scene's tolerance is tight (its
+    /// shots take a fraction of the steps, and leave the fine Newton two iterations).
+    fn preview(&self, p: f64, limit: Option<&LimitPoint>) -> f64 {
+        let k = self.k();
+        let sphere = sphere::pole_stretch(self.meridian.membrane, k, p);
+        const COARSE: f64 = 1e-4;
+        if self.tol >= 1e-2 * COARSE {
+            return sphere;
+        }
+        let coarse = Shooting {
+            meridian: self.meridian.clone(),
+            tol: COARSE,
+            stats: Default::default(),
+        };
+        let l0 = coarse
+            .pole_stretch_at(p, limit, Some(sphere))
+            .unwrap_or(sphere);
+        let mut st = self.stats.get();
+        st += coarse.stats.get();
+        self.stats.set(st);
+        l0
     }
 
     /// The robust fallback of [`Self::pole_stretch_at`]: Brent between flat and fold.

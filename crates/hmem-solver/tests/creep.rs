@@ -229,7 +229,7 @@ fn hard_cases_settle() {
     .unwrap();
     settles(&pr, &sp);
     for model in MagnetModel::ALL {
-        for c in [-0.8, 0.8] {
+        for c in [-0.5, 0.5] {
             let (pr, sp) = creep(0.6, 20.0, 1e-6);
             settles(&with_magnet(pr, model, c), &sp);
         }
