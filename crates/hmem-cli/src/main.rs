@@ -1,16 +1,20 @@
-//! `hmem`: solve a scene file (docs/scene.md) or trace its equilibrium curve.
+//! `hmem`: solve a scene file (docs/scene.md), run its creep history, or trace its
+//! equilibrium curve.
 //!
-//! Exit status: 0 on success; 2 when the input is at fault (the scene does not parse or
-//! validate, or asks for something with no solution, such as a pressure above the limit
-//! pressure); 1 for any other failure. Nothing is written unless the solve succeeded.
+//! Exit status: 0 on success (a history that ends in an instability included); 2 when the
+//! input is at fault (the scene does not parse or validate, or asks for something with no
+//! solution, such as a pressure above the limit pressure at t = 0 of a scene without `time`);
+//! 1 for any other failure. Nothing is written unless the solve succeeded.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use hmem_io::{IoError, Scene};
-use hmem_solver::{Problem, SolverError};
+use hmem_io::{HistoryOutcome, IoError, Job, Outcome, Scene};
+use hmem_solver::{Method, Report, SolverError};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 #[derive(Parser)]
 #[command(
@@ -25,7 +29,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Solve the scene's equilibrium; write DIR/result.json and DIR/fields.csv.
+    /// Solve the scene's equilibrium; write DIR/result.json and DIR/fields.csv. A scene with
+    /// `time` runs its creep history and also writes DIR/history.csv and the fields at the
+    /// output times.
     Run {
         scene: PathBuf,
         /// Output directory [default: out/<scene file stem>].
@@ -71,34 +77,36 @@ fn run(command: Command) -> anyhow::Result<()> {
             out,
             summary,
         } => {
-            let (scene, problem) = load(&file)?;
-            let report =
-                hmem_solver::solve(&problem).with_context(|| file.display().to_string())?;
+            let (scene, job) = load(&file)?;
+            let outcome = solve(&job, !summary).with_context(|| file.display().to_string())?;
             if summary {
-                println!("{}", hmem_io::summary(&scene, &report));
+                println!("{}", hmem_io::outcome_summary(&scene, &outcome));
                 return Ok(());
             }
             let dir = out.unwrap_or_else(|| default_dir(&file));
-            hmem_io::write_result(&dir, &scene, &report)?;
-            let eq = &report.equilibrium;
-            eprintln!(
-                "wrote {} and {}",
-                dir.join("result.json").display(),
-                dir.join("fields.csv").display()
-            );
-            eprintln!(
-                "P = {:.6}, pole stretch {:.6}, pole height {:.6}, volume {:.6}; \
-                 limit pressure {:.6} at pole stretch {:.6}; {} wrinkled interval(s); \
-                 error estimate {:.1e}",
-                eq.pressure,
-                eq.pole_stretch,
-                eq.pole_height,
-                eq.volume,
-                report.limit.pressure,
-                report.limit.pole_stretch,
-                report.wrinkled.len(),
-                report.error_estimate
-            );
+            match &outcome {
+                Outcome::Equilibrium(report) => {
+                    hmem_io::write_result(&dir, &scene, report)?;
+                    eprintln!(
+                        "wrote {} and {}",
+                        dir.join("result.json").display(),
+                        dir.join("fields.csv").display()
+                    );
+                    eprintln!("{}", describe(report));
+                }
+                Outcome::History(h) => {
+                    let written = hmem_io::write_history(&dir, &scene, h)?;
+                    let names: Vec<String> = written
+                        .iter()
+                        .map(|f| f.file_name().unwrap_or_default().to_string_lossy().into())
+                        .collect();
+                    eprintln!("wrote {} in {}", names.join(", "), dir.display());
+                    if let Some(report) = &h.initial {
+                        eprintln!("t = 0: {}", describe(report));
+                    }
+                    eprintln!("{}", describe_history(h));
+                }
+            }
         }
         Command::Curve {
             scene: file,
@@ -106,8 +114,8 @@ fn run(command: Command) -> anyhow::Result<()> {
             points,
             overshoot,
         } => {
-            let (scene, problem) = load(&file)?;
-            let curve = hmem_solver::curve(&problem, points as usize, overshoot)
+            let (scene, job) = load(&file)?;
+            let curve = hmem_solver::curve(&job.problem, points as usize, overshoot)
                 .with_context(|| file.display().to_string())?;
             let dir = out.unwrap_or_else(|| default_dir(&file));
             hmem_io::write_curve(&dir, &scene, &curve)?;
@@ -126,10 +134,89 @@ fn run(command: Command) -> anyhow::Result<()> {
 
 /// Reads and validates the scene: everything that can be wrong with it is found here,
 /// before any directory is created.
-fn load(file: &Path) -> Result<(Scene, Problem), IoError> {
+fn load(file: &Path) -> Result<(Scene, Job), IoError> {
     let scene = hmem_io::load_scene(file)?;
-    let problem = scene.to_problem().map_err(|e| e.in_file(file))?;
-    Ok((scene, problem))
+    let job = scene.to_job().map_err(|e| e.in_file(file))?;
+    Ok((scene, job))
+}
+
+/// Runs the job; a history shows a progress bar on stderr if `show` and stderr is a terminal.
+fn solve(job: &Job, show: bool) -> Result<Outcome, SolverError> {
+    let Some(spec) = &job.history else {
+        return job.run(&mut |_| {});
+    };
+    let bar = if show && std::io::stderr().is_terminal() {
+        progress_bar(spec.end)
+    } else {
+        ProgressBar::hidden()
+    };
+    let end = spec.end;
+    let outcome = job.run(&mut |t| {
+        bar.set_position((RESOLUTION * (t / end).clamp(0.0, 1.0)) as u64);
+        bar.set_message(format!("t = {t:.4} of {end}"));
+    });
+    bar.finish_and_clear();
+    outcome
+}
+
+/// Positions of the progress bar over [0, end].
+const RESOLUTION: f64 = 1000.0;
+
+fn progress_bar(end: f64) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(RESOLUTION as u64), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {msg}")
+        .map(|s| s.progress_chars("=> "))
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar.set_message(format!("t = 0 of {end}"));
+    bar
+}
+
+fn describe(report: &Report) -> String {
+    let eq = &report.equilibrium;
+    format!(
+        "P = {:.6}, pole stretch {:.6}, pole height {:.6}, volume {:.6}; \
+         limit pressure {:.6} at pole stretch {:.6}; {} wrinkled interval(s); \
+         error estimate {:.1e}",
+        eq.pressure,
+        eq.pole_stretch,
+        eq.pole_height,
+        eq.volume,
+        report.limit.pressure,
+        report.limit.pole_stretch,
+        report.wrinkled.len(),
+        report.error_estimate
+    )
+}
+
+fn describe_history(h: &HistoryOutcome) -> String {
+    let hist = &h.history;
+    let work = format!(
+        "{} steps ({} rejected), {} equilibria, {} radial nodes",
+        hist.stats.steps, hist.stats.rejected, hist.stats.equilibria, hist.stats.radial_nodes
+    );
+    match (&hist.instability, hist.final_point()) {
+        (Some(i), None) if i.state.pole_stretch.is_nan() => format!(
+            "instability at t = 0: no equilibrium under P = {} (limit pressure {:.6}); {work}",
+            i.state.pressure, h.initial_limit.pressure
+        ),
+        (Some(i), _) => format!(
+            "instability at t = {:.6}: equilibrium lost ({}: pole stretch {:.6}, pole height \
+             {:.6}); {work}",
+            i.time,
+            match h.spec.method {
+                Method::Adaptive => "fold state",
+                Method::Qu2024 { .. } => "last state, one time step before",
+            },
+            i.state.pole_stretch,
+            i.state.pole_height
+        ),
+        (None, Some(p)) => format!(
+            "completed to t = {}: pole stretch {:.6}, pole height {:.6}, volume {:.6}; {work}",
+            p.time, p.pole_stretch, p.pole_height, p.volume
+        ),
+        (None, None) => format!("completed; {work}"),
+    }
 }
 
 /// `out/<scene file stem>`.

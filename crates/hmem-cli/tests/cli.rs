@@ -234,3 +234,284 @@ fn pressure_above_the_limit_exits_2_and_writes_nothing() {
         assert_eq!(entries(dir.path()), ["p5.json"]);
     }
 }
+
+/// A creep scene of the paper's material (one branch, fraction 0.5, τ = 1) under `pressure`
+/// (a number or a program, as JSON text) with the `time` object `time`.
+fn creep_scene(dir: &Path, name: &str, pressure: &str, time: &str) {
+    std::fs::write(
+        dir.join(name),
+        format!(
+            r#"{{"pressure": {pressure},
+                "material": {{"maxwell": [{{"fraction": 0.5, "relaxation_time": 1}}]}},
+                "time": {time}, "tolerance": 1e-6}}"#
+        ),
+    )
+    .unwrap();
+}
+
+/// The one JSON line of `hmem run FILE --summary`, which must succeed.
+fn run_summary(file: &str, cwd: &Path) -> Value {
+    let o = hmem(&["run", file, "--summary"], cwd);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stderr.is_empty(), "stderr: {}", stderr(&o));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(stdout.trim_end().lines().count(), 1, "{stdout}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
+/// Header and rows of a CSV file of numbers (`nan` included); of `history.csv` the numbers
+/// only (its last column lists intervals).
+fn read_csv(file: &Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let numbers = if header == HISTORY_HEADER {
+        6
+    } else {
+        usize::MAX
+    };
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .take(numbers)
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn read_json(file: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
+}
+
+const HISTORY_HEADER: &str =
+    "time,pressure,pole_stretch,pole_height,volume,limit_pressure,wrinkled_intervals";
+const FIELDS_HEADER: &str = "R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2";
+
+#[test]
+fn creep_history_writes_history_csv_and_fields_at_the_output_times() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "creep.json",
+        "0.8",
+        r#"{"end": 10, "outputs": [5, 10]}"#,
+    );
+    let o = hmem(&["run", "creep.json", "--out", "res"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // No progress bar when stderr is not a terminal: only the closing lines.
+    let err = stderr(&o);
+    assert!(!err.contains('\r') && !err.contains('\x1b'), "{err:?}");
+    assert!(err.contains("completed to t = 10"), "{err}");
+    let out = dir.path().join("res");
+    assert_eq!(
+        entries(&out),
+        [
+            "fields.csv",
+            "fields_t10.csv",
+            "fields_t5.csv",
+            "history.csv",
+            "result.json"
+        ]
+    );
+
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(HISTORY_HEADER));
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert!(rows.len() > 5, "{} steps", rows.len());
+    assert!(rows.iter().all(|r| r.len() == 7));
+    let col = |j: usize| -> Vec<f64> { rows.iter().map(|r| r[j].parse().unwrap()).collect() };
+    let (time, height) = (col(0), col(3));
+    assert_eq!((time[0], *time.last().unwrap()), (0.0, 10.0));
+    assert!(time.windows(2).all(|w| w[1] > w[0]), "{time:?}");
+    assert!(time.contains(&5.0), "the stepper lands on the output time");
+    assert!(col(1).iter().all(|&p| p == 0.8));
+    // Under constant load the membrane creeps: the pole rises at every step.
+    assert!(height.windows(2).all(|w| w[1] > w[0]), "{height:?}");
+    assert!(col(5).iter().all(|&l| l > 0.8), "in equilibrium throughout");
+
+    for t in ["5", "10"] {
+        let (header, fields) = read_csv(&out.join(format!("fields_t{t}.csv")));
+        assert_eq!(header, FIELDS_HEADER);
+        assert_eq!(fields.len(), 101, "output_points");
+    }
+    let (_, f5) = read_csv(&out.join("fields_t5.csv"));
+    let (_, f10) = read_csv(&out.join("fields_t10.csv"));
+    let i5 = time.iter().position(|&t| t == 5.0).unwrap();
+    assert_eq!(f5[0][2], height[i5], "z at the pole is the pole height");
+    assert!(f10[0][2] > f5[0][2]);
+
+    let result = read_json(&out.join("result.json"));
+    assert_eq!(result["status"], "completed");
+    assert_eq!(
+        result["history"]["time"].as_array().unwrap().len(),
+        rows.len()
+    );
+    assert_eq!(
+        result["history"]["pole_height"][i5].as_f64().unwrap(),
+        height[i5]
+    );
+    let snaps = result["snapshots"].as_array().unwrap();
+    let times: Vec<f64> = snaps.iter().map(|s| s["time"].as_f64().unwrap()).collect();
+    assert_eq!(times, [5.0, 10.0]);
+    assert_eq!(snaps[0]["fields"]["z"][0].as_f64().unwrap(), f5[0][2]);
+    assert!(result["instability"].is_null());
+    // The t = 0 part is that of the scene without `time`.
+    assert_eq!(result["fields"]["R"].as_array().unwrap().len(), 101);
+    assert_eq!(result["pole_height"].as_f64().unwrap(), {
+        let (_, f0) = read_csv(&out.join("fields.csv"));
+        f0[0][2]
+    });
+}
+
+#[test]
+fn creep_summary_reports_completion_and_the_final_state() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "creep.json",
+        "0.8",
+        r#"{"end": 10, "outputs": [5, 10]}"#,
+    );
+    let s = run_summary("creep.json", dir.path());
+    assert!(s["instability_time"].is_null(), "{s}");
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["method"], "adaptive");
+    assert_eq!(s["final"]["time"], 10.0);
+    let (h0, h) = (
+        s["pole_height"].as_f64().unwrap(),
+        s["final"]["pole_height"].as_f64().unwrap(),
+    );
+    assert!(
+        h > h0 * 1.2,
+        "creep: pole height {h0} at t = 0, {h} at t = 10"
+    );
+    assert!(s["history_stats"]["steps"].as_u64().unwrap() > 0);
+    assert_eq!(s["pressure"], 0.8);
+    assert!(s["limit_pressure"].as_f64().unwrap() > 1.8, "{s}");
+    assert!(entries(dir.path()) == ["creep.json"]);
+}
+
+#[test]
+fn creep_at_p_1_loses_equilibrium_at_the_instability_time() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(dir.path(), "p1.json", "1.0", r#"{"end": 40}"#);
+    let s = run_summary("p1.json", dir.path());
+    assert_eq!(s["status"], "instability", "{s}");
+    let tc = s["instability_time"].as_f64().unwrap();
+    assert!((tc - 12.7467).abs() < 1e-3, "t_c = {tc}");
+    assert_eq!(s["final"]["time"].as_f64().unwrap(), tc);
+    assert!(s["final"]["pole_height"].as_f64().unwrap() > s["pole_height"].as_f64().unwrap());
+
+    let o = hmem(&["run", "p1.json", "--out", "o"], dir.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("instability at t = 12.74"),
+        "{}",
+        stderr(&o)
+    );
+    let out = dir.path().join("o");
+    assert_eq!(
+        entries(&out),
+        [
+            "fields.csv",
+            "fields_instability.csv",
+            "history.csv",
+            "result.json"
+        ]
+    );
+    let (header, fold) = read_csv(&out.join("fields_instability.csv"));
+    assert_eq!(header, FIELDS_HEADER);
+    let result = read_json(&out.join("result.json"));
+    assert_eq!(result["instability"]["time"].as_f64().unwrap(), tc);
+    assert_eq!(
+        result["instability"]["fields"]["z"][0].as_f64().unwrap(),
+        fold[0][2]
+    );
+    let times = result["history"]["time"].as_array().unwrap();
+    assert!(times.last().unwrap().as_f64().unwrap() < tc);
+}
+
+#[test]
+fn creep_above_the_limit_pressure_is_unstable_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "p25.json",
+        "2.5",
+        r#"{"end": 10, "outputs": [5]}"#,
+    );
+    let s = run_summary("p25.json", dir.path());
+    assert_eq!(s["status"], "instability", "{s}");
+    assert_eq!(s["instability_time"], 0.0);
+    // No equilibrium at t = 0, but the limit point that explains why.
+    assert!(s["pole_height"].is_null(), "{s}");
+    assert!(s["limit_pressure"].as_f64().unwrap() < 2.5);
+    let o = hmem(&["run", "p25.json", "--out", "o"], dir.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        entries(&dir.path().join("o")),
+        ["fields_instability.csv", "history.csv", "result.json"]
+    );
+}
+
+#[test]
+fn a_ramp_program_is_followed_and_held() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "ramp.json",
+        "[[0, 0], [2, 0.8]]",
+        r#"{"end": 6, "outputs": [1, 6]}"#,
+    );
+    let s = run_summary("ramp.json", dir.path());
+    assert_eq!(s["status"], "completed", "{s}");
+    assert_eq!(s["pressure"], 0.0, "the t = 0 keys are at P(0)");
+    assert_eq!(s["final"]["pressure"], 0.8);
+    let o = hmem(&["run", "ramp.json", "--out", "o"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("o");
+    let (_, rows) = read_csv(&out.join("history.csv"));
+    assert!(
+        rows.iter().any(|r| r[0] == 2.0),
+        "the stepper stops at t = 2"
+    );
+    for r in &rows {
+        let want = 0.4 * r[0].min(2.0);
+        assert!((r[1] - want).abs() < 1e-12, "P({}) = {}", r[0], r[1]);
+    }
+    assert!(out.join("fields_t1.csv").exists() && out.join("fields_t6.csv").exists());
+}
+
+#[test]
+fn the_papers_method_finds_the_instability_to_a_time_step() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "qu.json",
+        "1.0",
+        r#"{"end": 40, "outputs": [5], "method": "qu2024", "time_step": 0.1,
+            "radial_steps": 50}"#,
+    );
+    let s = run_summary("qu.json", dir.path());
+    assert_eq!(s["method"], "qu2024");
+    assert_eq!(s["status"], "instability", "{s}");
+    let tc = s["instability_time"].as_f64().unwrap();
+    assert!((tc - 12.75).abs() < 0.2, "t_c = {tc}");
+    let o = hmem(&["run", "qu.json", "--out", "o"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("o");
+    // The method has no limit pressure: nan in CSV, null in JSON.
+    let (header, rows) = read_csv(&out.join("history.csv"));
+    assert_eq!(header, HISTORY_HEADER);
+    assert!(rows.iter().all(|r| r[5].is_nan()));
+    let result = read_json(&out.join("result.json"));
+    assert!(result["history"]["limit_pressure"][0].is_null());
+    // Its fields are on its own radial grid.
+    let (_, f5) = read_csv(&out.join("fields_t5.csv"));
+    assert_eq!(f5.len(), 51);
+}

@@ -16,9 +16,9 @@ pub struct Scene {
     /// Pre-stretch k of the ring (ring radius / R0).
     #[serde(default = "default_prestretch")]
     pub prestretch: f64,
-    /// Load control: the pressure P = p R0 / (G H).
+    /// Load control: the pressure P = p R0 / (G H), constant or a loading program.
     #[serde(default)]
-    pub pressure: Option<f64>,
+    pub pressure: Option<Loading>,
     /// Displacement control: the pole stretch λ0.
     #[serde(default)]
     pub pole_stretch: Option<f64>,
@@ -61,8 +61,9 @@ pub struct BranchSpec {
 pub struct MagnetSpec {
     /// `qu2024`, `zhao2019` or `yan2023`; checked in validation so the error can list them.
     pub model: String,
+    /// Non-dimensional coupling, constant or a loading program.
     #[serde(default)]
-    pub coupling: Option<f64>,
+    pub coupling: Option<Loading>,
     /// Remanent flux density Br, T.
     #[serde(default)]
     pub remanence: Option<f64>,
@@ -71,17 +72,115 @@ pub struct MagnetSpec {
     pub applied_field: Option<f64>,
 }
 
-/// Times of a creep history (non-dimensional t* = t / tv).
+/// Times of a creep history (non-dimensional t* = t / tv) and how it is computed.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
     pub end: f64,
     #[serde(default)]
     pub outputs: Vec<f64>,
+    /// `adaptive` or `qu2024`; checked in validation so the error can list them.
+    #[serde(default = "default_method")]
+    pub method: String,
+    /// Fixed time step of the `qu2024` method.
+    #[serde(default)]
+    pub time_step: Option<f64>,
+    /// Number of intervals of the fixed radial grid of the `qu2024` method.
+    #[serde(default)]
+    pub radial_steps: Option<usize>,
+}
+
+/// A value held constant, or a loading program: points `[t, value]`, linear in between and
+/// constant outside (checked in validation, so that errors can name the point).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Loading {
+    Constant(f64),
+    Program(Vec<[f64; 2]>),
+}
+
+/// A number, or an array of `[t, value]` pairs; anything else is a type error naming both.
+impl<'de> Deserialize<'de> for Loading {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = Loading;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("f64 or a loading program [[t, value], ...]")
+            }
+
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Loading, E> {
+                Ok(Loading::Constant(v))
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Loading, E> {
+                Ok(Loading::Constant(v as f64))
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Loading, E> {
+                Ok(Loading::Constant(v as f64))
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Loading, A::Error> {
+                let mut points = Vec::new();
+                while let Some(Point(point)) = seq.next_element::<Point>()? {
+                    points.push(point);
+                }
+                Ok(Loading::Program(points))
+            }
+        }
+        de.deserialize_any(Visitor)
+    }
+}
+
+/// One `[t, value]` of a loading program; its errors carry the point's index.
+struct Point([f64; 2]);
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = Point;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a point [t, value]")
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Point, A::Error> {
+                use serde::de::Error;
+                let t = seq
+                    .next_element::<f64>()?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let v = seq
+                    .next_element::<f64>()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let mut len = 2;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    len += 1;
+                }
+                if len > 2 {
+                    return Err(A::Error::invalid_length(len, &self));
+                }
+                Ok(Point([t, v]))
+            }
+        }
+        de.deserialize_seq(Visitor)
+    }
 }
 
 fn default_prestretch() -> f64 {
     1.0
+}
+
+fn default_method() -> String {
+    "adaptive".into()
 }
 
 fn default_tolerance() -> f64 {

@@ -1,11 +1,13 @@
-//! Semantic checks of a parsed [`Scene`] and its translation into a solver [`Problem`].
+//! Semantic checks of a parsed [`Scene`] and its translation into a solver [`Problem`] and,
+//! for a scene with `time`, a [`HistorySpec`] (together a [`Job`]).
 //! Every error names the JSON path of the field at fault (docs/scene.md lists the rules).
 
 use hmem_physics::{MagnetModel, Material, MaxwellBranch, PhysicsError};
-use hmem_solver::{Control, Magnet, Problem};
+use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program};
 
 use crate::error::IoError;
-use crate::scene::{MagnetSpec, MaterialSpec, Scene, TimeSpec};
+use crate::job::Job;
+use crate::scene::{Loading, MagnetSpec, MaterialSpec, Scene, TimeSpec};
 use crate::units;
 
 /// Largest output grid accepted: enough for any plot, small enough never to exhaust memory.
@@ -14,9 +16,25 @@ pub const MAX_OUTPUT_POINTS: usize = 100_000;
 /// Largest tolerance accepted (the solver's own bound).
 pub const MAX_TOLERANCE: f64 = 0.1;
 
+/// Largest number of fixed time steps (`time.end / time.time_step`) of the `qu2024` method.
+pub const MAX_TIME_STEPS: f64 = 1e6;
+
+/// Largest `time.radial_steps` of the `qu2024` method.
+pub const MAX_RADIAL_STEPS: usize = 100_000;
+
+/// Names of the history methods, as written in `time.method`.
+pub const METHODS: [&str; 2] = ["adaptive", "qu2024"];
+
 impl Scene {
-    /// Checks the scene and builds the equilibrium problem it describes.
+    /// Checks the scene and builds the equilibrium problem at t = 0 it describes (for a
+    /// scene with `time`, the state the history starts from: programs at their t = 0 value).
     pub fn to_problem(&self) -> Result<Problem, IoError> {
+        self.to_job().map(|job| job.problem)
+    }
+
+    /// Checks the scene and builds what it asks for: the problem at t = 0 and, for a scene
+    /// with `time`, the creep history.
+    pub fn to_job(&self) -> Result<Job, IoError> {
         let prestretch = finite("prestretch", self.prestretch)?;
         if prestretch < 1.0 {
             return Err(IoError::scene(
@@ -24,7 +42,12 @@ impl Scene {
                 format!("pre-stretch must be at least 1, got {prestretch}"),
             ));
         }
-        let control = control(self, prestretch)?;
+        let has_time = self.time.is_some();
+        let pressure = match &self.pressure {
+            Some(load) => Some(loading("pressure", load, has_time)?),
+            None => None,
+        };
+        let control = control(self, pressure.as_ref().map(|p| p.value(0.0)), prestretch)?;
         let tolerance = finite("tolerance", self.tolerance)?;
         if !(tolerance > 0.0 && tolerance <= MAX_TOLERANCE) {
             return Err(IoError::scene(
@@ -42,27 +65,96 @@ impl Scene {
             ));
         }
         let material = material(self.material.as_ref())?;
-        let magnet = match &self.magnet {
-            Some(spec) => Some(magnet(spec, self.material.as_ref())?),
+        let (magnet, coupling) = match &self.magnet {
+            Some(spec) => {
+                let (magnet, coupling) = magnet(spec, self.material.as_ref(), has_time)?;
+                (Some(magnet), coupling)
+            }
+            None => (None, None),
+        };
+        let history = match &self.time {
+            Some(time) => {
+                let (end, outputs, method) = check_time(time)?;
+                if self.pole_stretch.is_some() {
+                    return Err(IoError::scene(
+                        "pole_stretch",
+                        "a time history is load-controlled: give `pressure`, not `pole_stretch`",
+                    ));
+                }
+                let pressure = pressure.ok_or_else(|| {
+                    IoError::scene("", "a time history needs `pressure` (load control)")
+                })?;
+                if let Some(i) = pressure.values().position(|p| p < 0.0) {
+                    // The creep solver's own rule (hmem_solver::history), given a path here.
+                    let path = match &self.pressure {
+                        Some(Loading::Program(_)) => format!("pressure[{i}][1]"),
+                        _ => "pressure".into(),
+                    };
+                    return Err(IoError::scene(
+                        path,
+                        "a creep history needs P >= 0 at all times (for suction, mirror the \
+                         scene: the state for -P is the mirror image of that for P)",
+                    ));
+                }
+                Some(HistorySpec {
+                    end,
+                    outputs,
+                    pressure,
+                    coupling,
+                    method,
+                })
+            }
             None => None,
         };
-        if let Some(time) = &self.time {
-            check_time(time)?;
-            // The creep solver is not wired to scenes yet: remove this once it is.
-            return Err(IoError::scene(
-                "time",
-                "time histories are not supported yet (remove `time` to solve at t = 0)",
-            ));
-        }
-        Ok(Problem {
-            prestretch,
-            control,
-            material,
-            magnet,
-            tolerance,
-            output_points: self.output_points,
+        Ok(Job {
+            problem: Problem {
+                prestretch,
+                control,
+                material,
+                magnet,
+                tolerance,
+                output_points: self.output_points,
+            },
+            history,
         })
     }
+}
+
+/// A constant or a program as a solver [`Program`]; a program needs `time`.
+fn loading(path: &str, load: &Loading, has_time: bool) -> Result<Program, IoError> {
+    let points = match load {
+        Loading::Constant(v) => return Ok(Program::constant(finite(path, *v)?)),
+        Loading::Program(points) => points,
+    };
+    if !has_time {
+        return Err(IoError::scene(
+            path,
+            "a loading program `[[t, value], ...]` needs `time` (a creep history); give a \
+             number to solve at t = 0",
+        ));
+    }
+    if points.is_empty() {
+        return Err(IoError::scene(
+            path,
+            "a loading program needs at least one point `[t, value]`",
+        ));
+    }
+    for (i, &[t, v]) in points.iter().enumerate() {
+        finite(&format!("{path}[{i}][0]"), t)?;
+        finite(&format!("{path}[{i}][1]"), v)?;
+        if i > 0 && t <= points[i - 1][0] {
+            return Err(IoError::scene(
+                format!("{path}[{i}]"),
+                format!(
+                    "the times of a loading program must increase: t = {t} does not follow \
+                     t = {}",
+                    points[i - 1][0]
+                ),
+            ));
+        }
+    }
+    Program::new(points.iter().map(|&[t, v]| (t, v)).collect())
+        .map_err(|e| IoError::scene(path, e.to_string()))
 }
 
 /// JSON has no NaN or infinity, but a number too large for f64 may still arrive as one.
@@ -77,9 +169,10 @@ fn finite(path: &str, value: f64) -> Result<f64, IoError> {
     }
 }
 
-fn control(scene: &Scene, prestretch: f64) -> Result<Control, IoError> {
-    match (scene.pressure, scene.pole_stretch) {
-        (Some(p), None) => Ok(Control::Pressure(finite("pressure", p)?)),
+/// The control at t = 0; `pressure` is the scene's pressure at t = 0, already checked.
+fn control(scene: &Scene, pressure: Option<f64>, prestretch: f64) -> Result<Control, IoError> {
+    match (pressure, scene.pole_stretch) {
+        (Some(p), None) => Ok(Control::Pressure(p)),
         (None, Some(l0)) => {
             let l0 = finite("pole_stretch", l0)?;
             if l0 <= prestretch {
@@ -138,7 +231,12 @@ fn material(spec: Option<&MaterialSpec>) -> Result<Material, IoError> {
     })
 }
 
-fn magnet(spec: &MagnetSpec, material: Option<&MaterialSpec>) -> Result<Magnet, IoError> {
+/// The magnet at t = 0 and, for a coupling given as a number or program, its program.
+fn magnet(
+    spec: &MagnetSpec,
+    material: Option<&MaterialSpec>,
+    has_time: bool,
+) -> Result<(Magnet, Option<Program>), IoError> {
     let model = MagnetModel::from_name(&spec.model).ok_or_else(|| {
         let names: Vec<String> = MagnetModel::ALL
             .iter()
@@ -154,14 +252,23 @@ fn magnet(spec: &MagnetSpec, material: Option<&MaterialSpec>) -> Result<Magnet, 
         )
     })?;
     let physical = spec.remanence.is_some() || spec.applied_field.is_some();
-    let coupling = match (spec.coupling, physical) {
+    let coupling = match (&spec.coupling, physical) {
         (Some(_), true) => {
             return Err(IoError::scene(
                 "magnet.coupling",
                 "give either `coupling` or `remanence` and `applied_field`, not both",
             ));
         }
-        (Some(c), false) => finite("magnet.coupling", c)?,
+        (Some(c), false) => {
+            let program = loading("magnet.coupling", c, has_time)?;
+            let magnet = Magnet {
+                model,
+                coupling: program.value(0.0),
+            };
+            // A constant coupling is the magnet's own; only a program varies in time.
+            let varying = matches!(c, Loading::Program(_)).then_some(program);
+            return Ok((magnet, varying));
+        }
         (None, false) => {
             return Err(IoError::scene(
                 "magnet",
@@ -194,7 +301,7 @@ fn magnet(spec: &MagnetSpec, material: Option<&MaterialSpec>) -> Result<Magnet, 
             units::coupling(br, ba, g)
         }
     };
-    Ok(Magnet { model, coupling })
+    Ok((Magnet { model, coupling }, None))
 }
 
 fn positive(path: &str, what: &str, value: f64) -> Result<f64, IoError> {
@@ -209,7 +316,8 @@ fn positive(path: &str, what: &str, value: f64) -> Result<f64, IoError> {
     }
 }
 
-fn check_time(time: &TimeSpec) -> Result<(), IoError> {
+/// End time, output times and method of a history.
+fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
     let end = positive("time.end", "end time", time.end)?;
     for (i, &t) in time.outputs.iter().enumerate() {
         let path = format!("time.outputs[{i}]");
@@ -221,5 +329,70 @@ fn check_time(time: &TimeSpec) -> Result<(), IoError> {
             ));
         }
     }
-    Ok(())
+    let method = match time.method.as_str() {
+        "adaptive" => {
+            for (key, given) in [
+                ("time_step", time.time_step.is_some()),
+                ("radial_steps", time.radial_steps.is_some()),
+            ] {
+                if given {
+                    return Err(IoError::scene(
+                        format!("time.{key}"),
+                        format!(
+                            "`{key}` is a setting of the `qu2024` method; the `adaptive` \
+                             method chooses its steps from `tolerance`"
+                        ),
+                    ));
+                }
+            }
+            Method::Adaptive
+        }
+        "qu2024" => {
+            let Some(dt) = time.time_step else {
+                return Err(IoError::scene(
+                    "time",
+                    "missing field `time_step`, needed by the `qu2024` method",
+                ));
+            };
+            let time_step = positive("time.time_step", "time step", dt)?;
+            if end / time_step > MAX_TIME_STEPS {
+                return Err(IoError::scene(
+                    "time.time_step",
+                    format!(
+                        "time step {time_step} gives more than {MAX_TIME_STEPS:e} steps to the \
+                         end time {end}"
+                    ),
+                ));
+            }
+            let Some(radial_steps) = time.radial_steps else {
+                return Err(IoError::scene(
+                    "time",
+                    "missing field `radial_steps`, needed by the `qu2024` method",
+                ));
+            };
+            if !(2..=MAX_RADIAL_STEPS).contains(&radial_steps) {
+                return Err(IoError::scene(
+                    "time.radial_steps",
+                    format!(
+                        "radial steps must be between 2 and {MAX_RADIAL_STEPS}, got {radial_steps}"
+                    ),
+                ));
+            }
+            Method::Qu2024 {
+                time_step,
+                radial_steps,
+            }
+        }
+        other => {
+            let names: Vec<String> = METHODS.iter().map(|m| format!("`{m}`")).collect();
+            return Err(IoError::scene(
+                "time.method",
+                format!(
+                    "unknown method `{other}`; expected one of {}",
+                    names.join(", ")
+                ),
+            ));
+        }
+    };
+    Ok((end, time.outputs.clone(), method))
 }

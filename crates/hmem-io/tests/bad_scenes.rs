@@ -3,7 +3,7 @@
 
 use hmem_io::{IoError, parse_scene};
 use hmem_physics::MagnetModel;
-use hmem_solver::Control;
+use hmem_solver::{Control, Method, Program};
 
 /// The error for `json`, parsing and validating; panics if the scene is accepted.
 fn error(json: &str) -> IoError {
@@ -290,17 +290,230 @@ fn too_few_output_points() {
 }
 
 #[test]
-fn time_histories_are_rejected_for_now() {
+fn a_history_scene_with_every_key_is_accepted() {
+    let job = parse_scene(
+        r#"{
+            "pressure": [[0, 0], [2, 0.8], [5, 1.0]],
+            "material": { "maxwell": [ { "fraction": 0.5, "relaxation_time": 1.0 } ] },
+            "magnet": { "model": "qu2024", "coupling": [[1, 0.1], [3, -0.2]] },
+            "time": { "end": 40, "outputs": [0, 2, 5, 10, 40], "method": "qu2024",
+                      "time_step": 0.1, "radial_steps": 50 },
+            "tolerance": 1e-6
+        }"#,
+    )
+    .unwrap()
+    .to_job()
+    .unwrap();
+    // The problem is the state at t = 0: programs at their value then (held before t0).
+    assert_eq!(job.problem.control, Control::Pressure(0.0));
+    assert_eq!(job.problem.magnet.unwrap().coupling, 0.1);
+    let h = job.history.expect("a history");
+    assert_eq!(h.end, 40.0);
+    assert_eq!(h.outputs, [0.0, 2.0, 5.0, 10.0, 40.0]);
+    assert_eq!(h.pressure.value(1.0), 0.4);
+    assert_eq!(h.pressure.value(9.0), 1.0);
+    let coupling = h.coupling.as_ref().unwrap();
+    assert_eq!(coupling.value(0.0), 0.1);
+    assert!((coupling.value(2.0) + 0.05).abs() < 1e-15);
+    assert_eq!(coupling.value(9.0), -0.2);
+    assert_eq!(
+        h.method,
+        Method::Qu2024 {
+            time_step: 0.1,
+            radial_steps: 50
+        }
+    );
+}
+
+#[test]
+fn a_history_defaults_to_the_adaptive_method_and_constant_loads() {
+    let scene = parse_scene(
+        r#"{"pressure": 0.8, "magnet": {"model": "zhao2019", "coupling": 0.2},
+            "time": {"end": 10}}"#,
+    )
+    .unwrap();
+    let job = scene.to_job().unwrap();
+    assert_eq!(job.problem.control, Control::Pressure(0.8));
+    let h = job.history.unwrap();
+    assert_eq!(h.method, Method::Adaptive);
+    assert!(h.outputs.is_empty());
+    assert_eq!(h.pressure, Program::constant(0.8));
+    // A constant coupling is the magnet's own.
+    assert_eq!(h.coupling, None);
+    assert_eq!(job.problem.magnet.unwrap().coupling, 0.2);
+    // `to_problem` is the t = 0 problem of the job; a scene without `time` has no history.
+    assert_eq!(scene.to_problem().unwrap(), job.problem);
+    let job = parse_scene(r#"{"pressure": 0.8}"#)
+        .unwrap()
+        .to_job()
+        .unwrap();
+    assert!(job.history.is_none());
+}
+
+#[test]
+fn a_program_without_time() {
     assert_error(
-        r#"{"pressure": 0.6, "time": {"end": 40, "outputs": [0, 2, 5, 10, 40]}}"#,
+        r#"{"pressure": [[0, 0], [2, 0.8]]}"#,
+        "pressure",
+        "a loading program `[[t, value], ...]` needs `time`",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "magnet": {"model": "qu2024", "coupling": [[0, 0.1]]}}"#,
+        "magnet.coupling",
+        "a loading program `[[t, value], ...]` needs `time`",
+    );
+}
+
+#[test]
+fn program_times_not_increasing() {
+    assert_error(
+        r#"{"pressure": [[0, 0], [2, 0.8], [1, 1]], "time": {"end": 10}}"#,
+        "pressure[2]",
+        "the times of a loading program must increase: t = 1 does not follow t = 2",
+    );
+    assert_error(
+        r#"{"pressure": [[0, 0], [0, 0.8]], "time": {"end": 10}}"#,
+        "pressure[1]",
+        "t = 0 does not follow t = 0",
+    );
+    assert_error(
+        r#"{"pressure": 0.5, "magnet": {"model": "yan2023", "coupling": [[1, 0], [0.5, 0.1]]},
+            "time": {"end": 10}}"#,
+        "magnet.coupling[1]",
+        "t = 0.5 does not follow t = 1",
+    );
+}
+
+#[test]
+fn malformed_program() {
+    assert_error(
+        r#"{"pressure": [], "time": {"end": 10}}"#,
+        "pressure",
+        "a loading program needs at least one point",
+    );
+    assert_error(
+        r#"{"pressure": [[0, 0], [1, 0.5, 2]], "time": {"end": 10}}"#,
+        "pressure[1]",
+        "invalid length 3, expected a point [t, value]",
+    );
+    assert_error(
+        r#"{"pressure": [[0, 0], 0.5], "time": {"end": 10}}"#,
+        "pressure[1]",
+        "invalid type: floating point `0.5`, expected a point [t, value]",
+    );
+    assert_error(
+        r#"{"pressure": [[0, "0.5"]], "time": {"end": 10}}"#,
+        "pressure[0][1]",
+        "invalid type: string \"0.5\", expected f64",
+    );
+    assert_error(
+        r#"{"pressure": [[0, 0], [1e400, 1]], "time": {"end": 10}}"#,
+        "pressure[1][0]",
+        "number out of range",
+    );
+    assert_error(
+        r#"{"pressure": {"t": 0}}"#,
+        "pressure",
+        "expected f64 or a loading program [[t, value], ...]",
+    );
+}
+
+#[test]
+fn negative_pressure_in_a_history() {
+    assert_error(
+        r#"{"pressure": -0.5, "time": {"end": 10}}"#,
+        "pressure",
+        "a creep history needs P >= 0 at all times",
+    );
+    assert_error(
+        r#"{"pressure": [[0, 0], [1, 0.5], [2, -0.1]], "time": {"end": 10}}"#,
+        "pressure[2][1]",
+        "a creep history needs P >= 0 at all times",
+    );
+}
+
+#[test]
+fn qu2024_method_without_its_steps() {
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 10, "method": "qu2024", "radial_steps": 50}}"#,
         "time",
-        "time histories are not supported yet",
+        "missing field `time_step`, needed by the `qu2024` method",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 10, "method": "qu2024", "time_step": 0.1}}"#,
+        "time",
+        "missing field `radial_steps`, needed by the `qu2024` method",
+    );
+}
+
+#[test]
+fn qu2024_steps_out_of_range() {
+    assert_error(
+        r#"{"pressure": 0.6,
+            "time": {"end": 10, "method": "qu2024", "time_step": 0, "radial_steps": 50}}"#,
+        "time.time_step",
+        "time step must be positive, got 0",
+    );
+    assert_error(
+        r#"{"pressure": 0.6,
+            "time": {"end": 10, "method": "qu2024", "time_step": 1e-6, "radial_steps": 50}}"#,
+        "time.time_step",
+        "gives more than 1e6 steps",
+    );
+    assert_error(
+        r#"{"pressure": 0.6,
+            "time": {"end": 10, "method": "qu2024", "time_step": 0.1, "radial_steps": 1}}"#,
+        "time.radial_steps",
+        "radial steps must be between 2 and 100000, got 1",
+    );
+    assert_error(
+        r#"{"pressure": 0.6,
+            "time": {"end": 10, "method": "qu2024", "time_step": 0.1, "radial_steps": 2.5}}"#,
+        "time.radial_steps",
+        "invalid type: floating point `2.5`, expected usize",
+    );
+}
+
+#[test]
+fn qu2024_steps_with_the_adaptive_method() {
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 10, "time_step": 0.1}}"#,
+        "time.time_step",
+        "`time_step` is a setting of the `qu2024` method",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 10, "method": "adaptive", "radial_steps": 50}}"#,
+        "time.radial_steps",
+        "`radial_steps` is a setting of the `qu2024` method",
+    );
+}
+
+#[test]
+fn unknown_method() {
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 10, "method": "euler"}}"#,
+        "time.method",
+        "unknown method `euler`; expected one of `adaptive`, `qu2024`",
+    );
+    // `method` has a default, so null is a type error (docs/scene.md).
+    assert_error(
+        r#"{"pressure": 0.6, "time": {"end": 10, "method": null}}"#,
+        "time.method",
+        "invalid type: null, expected a string",
+    );
+}
+
+#[test]
+fn pole_stretch_with_time() {
+    assert_error(
+        r#"{"pole_stretch": 1.5, "time": {"end": 10}}"#,
+        "pole_stretch",
+        "a time history is load-controlled: give `pressure`, not `pole_stretch`",
     );
 }
 
 #[test]
 fn time_outputs_outside_the_history() {
-    // Checked before the rejection above, so these rules hold once histories are wired.
     assert_error(
         r#"{"pressure": 0.6, "time": {"end": 40, "outputs": [0, 50]}}"#,
         "time.outputs[1]",

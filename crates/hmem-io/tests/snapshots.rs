@@ -1,11 +1,13 @@
 //! The summary of every reference scene in `fixtures/scenes/`, as insta snapshots.
 //!
 //! Floats are rounded to 6 significant digits so that solver changes at the tolerance level
-//! do not churn the snapshots; `stats` and `error_estimate` are left out (they change with
-//! any change of the step-size control), the error estimate is checked below instead.
+//! do not churn the snapshots; `stats`, `history_stats` and `error_estimate` are left out
+//! (they change with any change of the step-size control), the error estimate is checked
+//! below instead. The creep scenes (`time`) are snapshot-tested by their history summary.
 
 use std::path::PathBuf;
 
+use hmem_io::Outcome;
 use serde_json::Value;
 
 fn scenes_dir() -> PathBuf {
@@ -29,17 +31,24 @@ fn rounded(v: Value) -> Value {
 fn check(stem: &str) {
     let file = scenes_dir().join(format!("{stem}.json"));
     let scene = hmem_io::load_scene(&file).unwrap_or_else(|e| panic!("{e}"));
-    let problem = scene.to_problem().unwrap_or_else(|e| panic!("{e}"));
-    let report = hmem_solver::solve(&problem).unwrap_or_else(|e| panic!("{stem}: {e}"));
+    let job = scene.to_job().unwrap_or_else(|e| panic!("{e}"));
+    let outcome = job
+        .run(&mut |_| {})
+        .unwrap_or_else(|e| panic!("{stem}: {e}"));
+    let report = match &outcome {
+        Outcome::Equilibrium(report) => report,
+        Outcome::History(h) => h.initial.as_ref().expect("an equilibrium at t = 0"),
+    };
     assert!(
         report.error_estimate < 1e-5,
         "{stem}: error estimate {}",
         report.error_estimate
     );
-    let mut summary = hmem_io::summary(&scene, &report);
+    let mut summary = hmem_io::outcome_summary(&scene, &outcome);
     if let Value::Object(map) = &mut summary {
         map.remove("stats");
         map.remove("error_estimate");
+        map.remove("history_stats");
     }
     insta::assert_json_snapshot!(stem, rounded(summary));
 }
@@ -77,6 +86,8 @@ scene_snapshots!(
     pole_stretch_1p5,
     physical_units,
     wrinkled_qu2024_p02,
+    creep_p08,
+    creep_p10,
 );
 
 /// At t = 0 the Maxwell branch carries its share of the modulus: the response is the
