@@ -1,1 +1,49 @@
-fn main() {}
+//! Repository tasks: `cargo xtask validate [--update]`.
+
+mod python;
+mod validate;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "hmem repository tasks")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Run the independent FEniCSx models on the validation scenes and compare with hmem
+    /// and with the committed fixtures.
+    Validate {
+        /// Rewrite fixtures/fenicsx/ from this run (for review in a pull request).
+        #[arg(long)]
+        update: bool,
+        /// Only these cases (scene stems).
+        #[arg(long, num_args = 1..)]
+        only: Vec<String>,
+        /// Skip the thin-solid runs (the slow part).
+        #[arg(long)]
+        no_solid: bool,
+    },
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Validate {
+            update,
+            only,
+            no_solid,
+        } => validate::run(update, &only, no_solid),
+    };
+    match result {
+        Ok(true) => std::process::ExitCode::SUCCESS,
+        Ok(false) => std::process::ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}

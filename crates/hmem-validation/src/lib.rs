@@ -1,0 +1,333 @@
+//! hmem against the independent FEniCSx models (issue 4).
+//!
+//! A fixture `fixtures/fenicsx/<scene>.json` holds, per quantity, FEniCSx's value at its fine
+//! level and its change from the coarse level. [`compare`] runs hmem on the same scene file
+//! (`fixtures/scenes/validation/<scene>.json`), reads the same quantity off its result and
+//! checks the relative difference against the tolerance of the quantity ([`tolerance`]).
+//! [`thin_solid`] reads the thin-solid study, whose check is the scaling with thickness.
+
+use std::path::{Path, PathBuf};
+
+use hmem_io::{Outcome, load_scene};
+use hmem_solver::{Control, Equilibrium, Problem};
+use serde_json::Value;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ValidationError {
+    #[error("{file}: {message}")]
+    Fixture { file: PathBuf, message: String },
+    #[error(transparent)]
+    Scene(#[from] hmem_io::IoError),
+    #[error("{scene}: hmem failed: {source}")]
+    Solver {
+        scene: String,
+        source: hmem_solver::SolverError,
+    },
+}
+
+/// One compared quantity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub scene: String,
+    pub quantity: String,
+    pub hmem: f64,
+    pub fenicsx: f64,
+    /// FEniCSx's change under its last refinement (how converged its number is).
+    pub fenicsx_change: f64,
+    pub relative_difference: f64,
+    pub tolerance: f64,
+}
+
+impl Row {
+    pub fn passed(&self) -> bool {
+        self.relative_difference <= self.tolerance
+    }
+}
+
+/// Tolerance of the relative difference, by quantity (issue 4): 1e-7 for pole heights,
+/// 1e-6 for limit pressures, instability times and every other derived quantity.
+pub fn tolerance(quantity: &str) -> f64 {
+    if quantity.starts_with("pole_height") {
+        1e-7
+    } else {
+        1e-6
+    }
+}
+
+/// Compares every fixture in `fixtures` (except the thin-solid study) with hmem on the scene
+/// of the same name in `scenes`, optionally only `only`. Scenes run on `threads` threads.
+pub fn compare(
+    scenes: &Path,
+    fixtures: &Path,
+    only: &[String],
+    threads: usize,
+) -> Result<Vec<Row>, ValidationError> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(fixtures)
+        .map_err(|e| ValidationError::Fixture {
+            file: fixtures.to_path_buf(),
+            message: e.to_string(),
+        })?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .filter(|p| p.file_stem().is_some_and(|s| s != "thin_solid"))
+        .filter(|p| {
+            only.is_empty()
+                || p.file_stem()
+                    .is_some_and(|s| only.iter().any(|o| o.as_str() == s))
+        })
+        .collect();
+    files.sort();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(file) = files.get(i) else { break };
+                    let r = compare_one(scenes, file);
+                    results
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push((i, r));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    results.sort_by_key(|(i, _)| *i);
+    let mut rows = Vec::new();
+    for (_, r) in results {
+        rows.extend(r?);
+    }
+    Ok(rows)
+}
+
+fn fixture_error(file: &Path, message: impl Into<String>) -> ValidationError {
+    ValidationError::Fixture {
+        file: file.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+fn compare_one(scenes: &Path, file: &Path) -> Result<Vec<Row>, ValidationError> {
+    let text = std::fs::read_to_string(file).map_err(|e| fixture_error(file, e.to_string()))?;
+    let fixture: Value =
+        serde_json::from_str(&text).map_err(|e| fixture_error(file, e.to_string()))?;
+    let scene_name = fixture["scene"]
+        .as_str()
+        .ok_or_else(|| fixture_error(file, "no `scene`"))?
+        .to_string();
+    let quantities = fixture["quantities"]
+        .as_object()
+        .ok_or_else(|| fixture_error(file, "no `quantities`"))?;
+    let scene_file = scenes.join(format!("{scene_name}.json"));
+    let job = load_scene(&scene_file)?.to_job()?;
+    let solver = |source| ValidationError::Solver {
+        scene: scene_name.clone(),
+        source,
+    };
+    let outcome = job.run(&mut |_| {}).map_err(solver)?;
+    let mut rows = Vec::new();
+    for (name, q) in quantities {
+        let fenicsx = q["value"]
+            .as_f64()
+            .ok_or_else(|| fixture_error(file, format!("{name}: no value")))?;
+        let change = q["refinement_change"].as_f64().unwrap_or(f64::NAN);
+        let hmem = quantity(&job.problem, &outcome, name).map_err(solver)?;
+        let hmem = hmem.ok_or_else(|| {
+            fixture_error(file, format!("{name}: hmem does not report this quantity"))
+        })?;
+        rows.push(Row {
+            scene: scene_name.clone(),
+            quantity: name.clone(),
+            hmem,
+            fenicsx,
+            fenicsx_change: change,
+            relative_difference: (hmem - fenicsx).abs() / fenicsx.abs().max(1e-300),
+            tolerance: tolerance(name),
+        });
+    }
+    Ok(rows)
+}
+
+/// −φ at the rim in degrees (90: vertical, above 90: overhanging) and r'(1).
+fn rim(eq: &Equilibrium) -> Option<(f64, f64)> {
+    let f = &eq.fields;
+    let (phi, l1) = (*f.phi.last()?, *f.lambda1.last()?);
+    Some((-phi.to_degrees(), l1 * phi.cos()))
+}
+
+/// Reads quantity `name` off hmem's outcome (names as in the fixtures).
+fn quantity(
+    problem: &Problem,
+    outcome: &Outcome,
+    name: &str,
+) -> Result<Option<f64>, hmem_solver::SolverError> {
+    Ok(match outcome {
+        Outcome::Equilibrium(r) => {
+            let e = &r.equilibrium;
+            match name {
+                "pole_height" => Some(e.pole_height),
+                "pole_stretch" => Some(e.pole_stretch),
+                "volume" => Some(e.volume),
+                "limit_pressure" => Some(r.limit.pressure),
+                "limit_pole_height" => Some(r.limit.pole_height),
+                "limit_pole_stretch" => Some(r.limit.pole_stretch),
+                "rim_angle_deg" => rim(e).map(|r| r.0),
+                "rim_dr_dR" => rim(e).map(|r| r.1),
+                "limit_rim_angle_deg" => {
+                    // The state at the limit point, by displacement control.
+                    let at_limit = Problem {
+                        control: Control::PoleStretch(r.limit.pole_stretch),
+                        ..problem.clone()
+                    };
+                    rim(&hmem_solver::solve(&at_limit)?.equilibrium).map(|r| r.0)
+                }
+                _ => None,
+            }
+        }
+        Outcome::History(h) => {
+            let hist = &h.history;
+            if let Some((base, t)) = name.split_once("@t=") {
+                let t: f64 = t.parse().unwrap_or(f64::NAN);
+                if t == 0.0 {
+                    hist.points.first().and_then(|p| match base {
+                        "pole_height" => Some(p.pole_height),
+                        "pole_stretch" => Some(p.pole_stretch),
+                        "volume" => Some(p.volume),
+                        _ => None,
+                    })
+                } else {
+                    hist.snapshot_times
+                        .iter()
+                        .position(|&s| (s - t).abs() <= 1e-9 * t.max(1.0))
+                        .and_then(|i| {
+                            let e = &hist.snapshots[i];
+                            match base {
+                                "pole_height" => Some(e.pole_height),
+                                "pole_stretch" => Some(e.pole_stretch),
+                                "volume" => Some(e.volume),
+                                _ => None,
+                            }
+                        })
+                }
+            } else {
+                let i = hist.instability.as_ref();
+                match name {
+                    "instability_time" => i.map(|i| i.time),
+                    "instability_pole_height" => i.map(|i| i.state.pole_height),
+                    "instability_pole_stretch" => i.map(|i| i.state.pole_stretch),
+                    _ => None,
+                }
+            }
+        }
+    })
+}
+
+/// The comparison as a fixed-width table (values to 12 significant digits, differences to 2).
+pub fn table(rows: &[Row]) -> String {
+    let mut out = format!(
+        "{:<28} {:<26} {:>19} {:>19} {:>9} {:>9} {:>10} {:>5}\n",
+        "scene", "quantity", "hmem", "FEniCSx", "rel.diff", "tol", "FEniCSx Δ", "ok"
+    );
+    for r in rows {
+        out.push_str(&format!(
+            "{:<28} {:<26} {:>19.12e} {:>19.12e} {:>9.1e} {:>9.0e} {:>10.1e} {:>5}\n",
+            r.scene,
+            r.quantity,
+            r.hmem,
+            r.fenicsx,
+            r.relative_difference,
+            r.tolerance,
+            r.fenicsx_change,
+            if r.passed() { "pass" } else { "FAIL" }
+        ));
+    }
+    out
+}
+
+/// One thin-solid case: the solid–membrane difference at each thickness and the ratios of
+/// successive differences (2 when the difference is proportional to H).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThinSolidCase {
+    pub case: String,
+    pub thickness: Vec<f64>,
+    pub difference: Vec<f64>,
+    pub ratios: Vec<f64>,
+    /// Whether the membrane reduction is expected to hold at first order for this energy
+    /// (see validation/fenicsx/README.md: zhao2019 and yan2023 miss an O(m²) shear term).
+    pub expected_linear: bool,
+}
+
+impl ThinSolidCase {
+    /// The scaling check: successive ratios within 15 % of 2.
+    pub fn scales_linearly(&self) -> bool {
+        !self.ratios.is_empty() && self.ratios.iter().all(|r| (1.7..=2.3).contains(r))
+    }
+}
+
+/// Reads `thin_solid.json`.
+pub fn thin_solid(file: &Path) -> Result<Vec<ThinSolidCase>, ValidationError> {
+    let text = std::fs::read_to_string(file).map_err(|e| fixture_error(file, e.to_string()))?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| fixture_error(file, e.to_string()))?;
+    let cases = v["cases"]
+        .as_object()
+        .ok_or_else(|| fixture_error(file, "no `cases`"))?;
+    let mut out = Vec::new();
+    for (name, c) in cases {
+        let solid = c["solid"].as_array().cloned().unwrap_or_default();
+        let thickness: Vec<f64> = solid
+            .iter()
+            .filter_map(|s| s["thickness"].as_f64())
+            .collect();
+        let difference: Vec<f64> = solid
+            .iter()
+            .filter_map(|s| s["difference"].as_f64())
+            .collect();
+        let ratios = difference.windows(2).map(|w| w[0] / w[1]).collect();
+        let magnet = c["magnet"].as_str().unwrap_or("");
+        out.push(ThinSolidCase {
+            case: name.clone(),
+            thickness,
+            difference,
+            ratios,
+            expected_linear: magnet != "zhao2019" && magnet != "yan2023",
+        });
+    }
+    Ok(out)
+}
+
+pub fn thin_solid_table(cases: &[ThinSolidCase]) -> String {
+    let mut out = format!(
+        "{:<28} {:<34} {:<34} {:<16} {}\n",
+        "case", "H", "solid − membrane", "ratios", "scaling ∝ H"
+    );
+    let join = |v: &[f64], p: usize| {
+        v.iter()
+            .map(|x| format!("{x:.p$e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    for c in cases {
+        let verdict = match (c.scales_linearly(), c.expected_linear) {
+            (true, _) => "yes",
+            (false, true) => "NO",
+            (false, false) => "no (expected: O(m²) term, see README)",
+        };
+        out.push_str(&format!(
+            "{:<28} {:<34} {:<34} {:<16} {}\n",
+            c.case,
+            join(&c.thickness, 1),
+            join(&c.difference, 3),
+            c.ratios
+                .iter()
+                .map(|r| format!("{r:.3}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            verdict
+        ));
+    }
+    out
+}

@@ -1,0 +1,58 @@
+//! hmem against the committed FEniCSx fixtures, with no Python needed. The comparison table
+//! is kept as an insta snapshot, so a change that moves a number shows the move in review.
+
+use std::path::PathBuf;
+
+use hmem_validation::{compare, table, thin_solid, thin_solid_table};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn hmem_agrees_with_the_fenicsx_fixtures() {
+    let rows = compare(
+        &root().join("fixtures/scenes/validation"),
+        &root().join("fixtures/fenicsx"),
+        &[],
+        2,
+    )
+    .unwrap();
+    assert!(rows.len() > 80, "only {} quantities compared", rows.len());
+    let text = table(&rows);
+    let failed: Vec<_> = rows.iter().filter(|r| !r.passed()).collect();
+    assert!(
+        failed.is_empty(),
+        "misses:\n{}",
+        table(&failed.into_iter().cloned().collect::<Vec<_>>())
+    );
+    // The snapshot keeps values to 10 digits and differences to one digit above 1e-10 (below
+    // that they are round-off of the two solvers), so review shows any real move.
+    let mut snap = String::new();
+    for r in &rows {
+        let diff = if r.relative_difference < 1e-10 {
+            "<1e-10".to_string()
+        } else {
+            format!("{:.0e}", r.relative_difference)
+        };
+        snap.push_str(&format!(
+            "{:<28} {:<26} hmem {:.10e}  fenicsx {:.10e}  diff {diff:>6}  tol {:.0e}\n",
+            r.scene, r.quantity, r.hmem, r.fenicsx, r.tolerance
+        ));
+    }
+    insta::assert_snapshot!("fenicsx_comparison", snap);
+    println!("{text}");
+}
+
+#[test]
+fn the_thin_solid_approaches_the_membrane_linearly_in_thickness() {
+    let cases = thin_solid(&root().join("fixtures/fenicsx/thin_solid.json")).unwrap();
+    assert!(cases.len() >= 6);
+    for c in &cases {
+        assert_eq!(c.thickness.len(), 3, "{}: three thicknesses", c.case);
+        if c.expected_linear {
+            assert!(c.scales_linearly(), "{}: ratios {:?}", c.case, c.ratios);
+        }
+    }
+    insta::assert_snapshot!("thin_solid", thin_solid_table(&cases));
+}
