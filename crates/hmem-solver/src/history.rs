@@ -90,7 +90,8 @@ pub struct History {
 }
 
 impl History {
-    /// The last equilibrium state: the fold at t_c, or the state at `end`.
+    /// The last accepted step (before t_c, or at `end`); the fold state itself is
+    /// [`Instability::state`].
     pub fn final_point(&self) -> Option<&HistoryPoint> {
         self.points.last()
     }
@@ -417,27 +418,57 @@ impl<M: MagnetTerm> Creep<'_, M> {
             let hit = t + h >= target - 1e-12 * target.max(1.0);
             let hs = if hit { target - t } else { h };
             if w == 0 {
-                // Nothing creeps: the state only follows the loading program.
+                // Nothing creeps: the state follows the loading program, linear between stops.
+                // Where P(t) overtakes the limit pressure, t_c is located inside the segment.
+                let (t0, l0_prev) = (t, stage.pole_stretch);
                 t = target;
                 stop += 1;
-                let st = self.stage(t, &nodes, &xi, Some(stage.pole_stretch), &mut stats);
-                match st {
+                let st = self.stage(t, &nodes, &xi, Some(l0_prev), &mut stats);
+                let folded = match &st {
+                    Ok(_) => false,
+                    Err(SolverError::AboveLimitPressure { .. }) => true,
+                    Err(e) => return Err(e.clone()),
+                };
+                let (eq, lim, d) = match st {
                     Ok(st) => {
                         stage = st;
-                        let (eq, lim, d) =
-                            self.observe(t, &nodes, &xi, stage.pole_stretch, Some(&limit))?;
-                        limit = lim;
-                        self.record(&mut history, t, &eq, &limit, d);
-                        continue;
+                        self.observe(t, &nodes, &xi, stage.pole_stretch, Some(&limit))?
                     }
-                    Err(SolverError::AboveLimitPressure { .. }) => {
-                        let (state, _) =
-                            self.fold(t, &nodes, &xi, Some(&limit), Some(stage.pole_stretch))?;
-                        history.instability = Some(Instability { time: t, state });
-                        break;
-                    }
-                    Err(e) => return Err(e),
+                    Err(_) => (
+                        self.fold(t, &nodes, &xi, Some(&limit), Some(l0_prev))?.0,
+                        limit,
+                        0.0,
+                    ),
+                };
+                if folded || lim.pressure < spec.pressure.value(t) {
+                    let margin = |tau: f64| {
+                        self.fold(t0 + tau, &nodes, &xi, Some(&limit), Some(l0_prev))
+                            .map_or(-1.0, |(_, l)| l.pressure - spec.pressure.value(t0 + tau))
+                    };
+                    let (f0, f1) = (margin(0.0), margin(t - t0));
+                    let tau = brent_root(
+                        margin,
+                        0.0,
+                        f0,
+                        t - t0,
+                        f1.min(0.0),
+                        self.tol * t.max(1.0),
+                        0.0,
+                        100,
+                    )
+                    .map_or(t - t0, |(x, _)| x);
+                    let (state, _) =
+                        self.fold(t0 + tau, &nodes, &xi, Some(&limit), Some(l0_prev))?;
+                    history.instability = Some(Instability {
+                        time: t0 + tau,
+                        state,
+                    });
+                    break;
                 }
+                limit = lim;
+                stats.steps += 1;
+                self.record(&mut history, t, &eq, &limit, d);
+                continue;
             }
             let attempt = self.step(t, hs, &nodes, &xi, &stage, &mut stats);
             let (ynew, err, st) = match attempt {

@@ -262,3 +262,20 @@ fn loading_programs_drive_the_history() {
     let step = run(&pr, &sp);
     assert!(h.final_point().unwrap().pole_height < step.final_point().unwrap().pole_height);
 }
+
+#[test]
+fn hyperelastic_ramp_loses_equilibrium_where_the_pressure_reaches_the_limit() {
+    let mut problem = hyper(1.0, 0.0, 1e-8);
+    problem.output_points = 21;
+    let spec = HistorySpec {
+        end: 10.0,
+        outputs: vec![],
+        pressure: Program::new(vec![(0.0, 0.0), (10.0, 2.5)]).unwrap(),
+        coupling: None,
+        method: Method::Adaptive,
+    };
+    let h = run(&problem, &spec);
+    // P(t) = 0.25 t reaches P_lim = 1.8791734688 at t = 7.5166938750.
+    let tc = h.instability.expect("the ramp passes the limit").time;
+    assert!((tc - 1.8791734688 / 0.25).abs() < 1e-6, "t_c = {tc}");
+}
