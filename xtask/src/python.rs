@@ -5,15 +5,18 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
-/// A Python interpreter of at least 3.12 (the FEniCSx wheel is cp312 abi3): `$HMEM_PYTHON`,
-/// then `python3.13`/`python3.12` on PATH, then pyenv's versions (`pyenv root`, or
-/// `~/.pyenv`).
+/// A Python interpreter of at least 3.12 (the FEniCSx wheel is cp312 abi3), 3.12 itself
+/// preferred: `$HMEM_PYTHON`, then `python3.12`/`python3.13`/`python3` on PATH, then pyenv's
+/// versions (`pyenv root`, or `~/.pyenv`).
 pub fn find_python() -> Result<PathBuf> {
-    let mut candidates: Vec<PathBuf> = Vec::new();
-    if let Some(p) = std::env::var_os("HMEM_PYTHON") {
-        candidates.push(PathBuf::from(p));
+    if let Some(p) = std::env::var_os("HMEM_PYTHON").map(PathBuf::from) {
+        return match version(&p) {
+            Some(v) if v >= (3, 12) => Ok(p),
+            _ => bail!("HMEM_PYTHON={} is not a Python >= 3.12", p.display()),
+        };
     }
-    for name in ["python3.13", "python3.12", "python3"] {
+    let mut candidates: Vec<PathBuf> = Vec::new();
+    for name in ["python3.12", "python3.13", "python3"] {
         candidates.push(PathBuf::from(name));
     }
     let mut roots = Vec::new();
@@ -33,15 +36,17 @@ pub fn find_python() -> Result<PathBuf> {
             candidates.extend(versions.into_iter().map(|v| v.join("bin/python")));
         }
     }
-    for c in &candidates {
-        if let Some((major, minor)) = version(c) {
-            if (major, minor) >= (3, 12) {
-                return Ok(c.clone());
-            }
-        }
+    // The lock file was made with 3.12: prefer it, else the first newer one.
+    let found: Vec<(PathBuf, (u32, u32))> = candidates
+        .iter()
+        .filter_map(|c| version(c).map(|v| (c.clone(), v)))
+        .filter(|(_, v)| *v >= (3, 12))
+        .collect();
+    if let Some((c, _)) = found.iter().find(|(_, v)| *v == (3, 12)).or(found.first()) {
+        return Ok(c.clone());
     }
     bail!(
-        "no Python >= 3.12 found (tried $HMEM_PYTHON, python3.13, python3.12, python3 and pyenv \
+        "no Python >= 3.12 found (tried python3.12, python3.13, python3 and pyenv \
          versions); the FEniCSx wheel needs 3.12+. Install one or set HMEM_PYTHON."
     )
 }

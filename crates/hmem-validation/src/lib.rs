@@ -257,7 +257,7 @@ pub struct ThinSolidCase {
     pub difference: Vec<f64>,
     pub ratios: Vec<f64>,
     /// Whether the membrane reduction is expected to hold at first order for this energy
-    /// (see validation/fenicsx/README.md: zhao2019 and yan2023 miss an O(m²) shear term).
+    /// (docs/model.md: the zhao2019 and yan2023 membrane energies miss an O(m²) shear term).
     pub expected_linear: bool,
 }
 
@@ -314,7 +314,7 @@ pub fn thin_solid_table(cases: &[ThinSolidCase]) -> String {
         let verdict = match (c.scales_linearly(), c.expected_linear) {
             (true, _) => "yes",
             (false, true) => "NO",
-            (false, false) => "no (expected: O(m²) term, see README)",
+            (false, false) => "no (expected: O(m²) term, docs/model.md)",
         };
         out.push_str(&format!(
             "{:<28} {:<34} {:<34} {:<16} {}\n",
