@@ -129,6 +129,22 @@ impl<M: MagnetTerm> Creep<'_, M> {
         self.material.n_internal()
     }
 
+    /// The equilibrium solver for one stage's membrane and ξ field.
+    fn shooting<'b>(
+        &self,
+        m: &'b Membrane<M>,
+        field: &'b NodalField<'b>,
+    ) -> Result<Shooting<'b, M, NodalField<'b>>, SolverError> {
+        Shooting::new(
+            Meridian {
+                membrane: m,
+                field,
+                prestretch: self.prestretch,
+            },
+            EQUILIBRIUM_TOL * self.tol,
+        )
+    }
+
     /// Equilibrium at time `t` under nodal ξ, and the creep rates it drives.
     fn stage(
         &self,
@@ -145,14 +161,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
             values: xi,
             width: self.width(),
         };
-        let s = Shooting::new(
-            Meridian {
-                membrane: &m,
-                field: &field,
-                prestretch: self.prestretch,
-            },
-            EQUILIBRIUM_TOL * self.tol,
-        )?;
+        let s = self.shooting(&m, &field)?;
         let p = self.spec.pressure.value(t);
         let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
         let l0 = eq.pole_stretch;
@@ -190,14 +199,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
             values: xi,
             width: self.width(),
         };
-        let s = Shooting::new(
-            Meridian {
-                membrane: &m,
-                field: &field,
-                prestretch: self.prestretch,
-            },
-            EQUILIBRIUM_TOL * self.tol,
-        )?;
+        let s = self.shooting(&m, &field)?;
         let p = self.spec.pressure.value(t);
         let eq = s.state(l0, p, self.grid)?;
         let limit = s.limit_point_near(near, Some(l0))?;
@@ -228,14 +230,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
             values: xi,
             width: self.width(),
         };
-        let s = Shooting::new(
-            Meridian {
-                membrane: &m,
-                field: &field,
-                prestretch: self.prestretch,
-            },
-            EQUILIBRIUM_TOL * self.tol,
-        )?;
+        let s = self.shooting(&m, &field)?;
         let limit = s.limit_point_near(near, stable)?;
         Ok((
             s.state(limit.pole_stretch, limit.pressure, self.grid)?,
