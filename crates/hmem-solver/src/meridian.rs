@@ -198,6 +198,25 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
         params: &[Param],
         stats: &mut Stats,
     ) -> Result<(RimState, RimSensitivity), ShotFailure> {
+        self.shoot_sensitive_recording::<N>(l0, p, tol, params, &[], None, stats)
+    }
+
+    /// [`Self::shoot_sensitive`] that also keeps the raw state and its sensitivities at the
+    /// radii `record_at` (continuous extension), for [`Self::corrected`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn shoot_sensitive_recording<const N: usize>(
+        &self,
+        l0: f64,
+        p: f64,
+        tol: f64,
+        params: &[Param],
+        record_at: &[f64],
+        mut raw: Option<&mut Vec<(f64, [f64; N])>>,
+        stats: &mut Stats,
+    ) -> Result<(RimState, RimSensitivity), ShotFailure> {
+        if let Some(raw) = raw.as_deref_mut() {
+            raw.clear();
+        }
         debug_assert_eq!(N, 4 + 4 * params.len());
         if !(l0 > 0.0 && l0.is_finite()) {
             return Err(ShotFailure { at_radius: 0.0 });
@@ -258,6 +277,11 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
                 a
             },
         };
+        let keep = |x: f64, y: &[f64; N]| {
+            if let Some(raw) = raw.as_deref_mut() {
+                raw.push((x, *y));
+            }
+        };
         let y1 = integrate(
             rhs,
             rs,
@@ -265,8 +289,8 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             1.0,
             first_step(tol),
             tolerances,
-            &[],
-            |_, _| {},
+            record_at,
+            keep,
             stats,
         )
         .map_err(|e| match e {
@@ -280,6 +304,8 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             radius_dp: f64::NAN,
             pole_height_dl0: f64::NAN,
             pole_height_dp: f64::NAN,
+            volume_dl0: f64::NAN,
+            volume_dp: f64::NAN,
         };
         for (j, param) in params.iter().enumerate() {
             let o = 4 + 4 * j;
@@ -287,10 +313,12 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
                 Param::PoleStretch => {
                     sens.radius_dl0 = y1[o];
                     sens.pole_height_dl0 = -y1[o + 2];
+                    sens.volume_dl0 = -pi * y1[o + 3];
                 }
                 Param::Pressure => {
                     sens.radius_dp = y1[o];
                     sens.pole_height_dp = -y1[o + 2];
+                    sens.volume_dp = -pi * y1[o + 3];
                 }
             }
         }
@@ -302,6 +330,51 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             },
             sens,
         ))
+    }
+}
+
+impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
+    /// The state of a shot at λ0 + δ to first order in δ, from a recording of the shot at λ0
+    /// with its λ0-sensitivities (the first four sensitivity components): r, Q, z are
+    /// corrected and the local state re-inverted. The neglected O(δ²) is what a Newton step
+    /// of size δ would leave, so a recording shot doubles as the last Newton iteration.
+    pub fn corrected<const N: usize>(
+        &self,
+        l0: f64,
+        delta: f64,
+        p: f64,
+        raw: &[(f64, [f64; N])],
+    ) -> Option<Recorded> {
+        let mut xi = vec![1.0; self.field.len()];
+        self.field.at(0.0, &mut xi);
+        let l0 = l0 + delta;
+        let mut rec = Recorded::default();
+        rec.radius.push(0.0);
+        rec.r.push(0.0);
+        rec.z.push(0.0);
+        rec.local.push(Local {
+            l1: l0,
+            l2: l0,
+            cos: 1.0,
+            sin: 0.0,
+            energy: self.membrane.energy(&Stretch::equibiaxial(l0), &xi),
+        });
+        let mut last = l0;
+        for (x, y) in raw {
+            let (r, q, z) = (
+                y[0] + delta * y[4],
+                y[1] + delta * y[5],
+                y[2] + delta * y[6],
+            );
+            self.field.at(*x, &mut xi);
+            let loc = invert(self.membrane, r / x, &xi, q / x, -0.5 * p * r * r / x, last)?;
+            last = loc.l1;
+            rec.radius.push(*x);
+            rec.r.push(r);
+            rec.z.push(z);
+            rec.local.push(loc);
+        }
+        Some(rec)
     }
 }
 
@@ -319,6 +392,8 @@ pub struct RimSensitivity {
     pub radius_dp: f64,
     pub pole_height_dl0: f64,
     pub pole_height_dp: f64,
+    pub volume_dl0: f64,
+    pub volume_dp: f64,
 }
 
 /// The right-hand side and its derivatives with respect to r, Q and P at one point.

@@ -160,8 +160,9 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
         }
         let mut rec = Recorded::default();
         self.shoot(&m, xi, b, p, Some(&mut rec))?;
-        let fields = Fields::from_recorded(&rec);
+        // The fixed grid always ends at the rim.
         let y_rim = rec.z.last().copied().unwrap_or(0.0);
+        let fields = Fields::from_recorded(&rec, -y_rim);
         let volume = {
             // Trapezoidal quadrature of the volume on the grid, as a MATLAB script would.
             let mut v = 0.0;

@@ -446,8 +446,9 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
     }
 
     /// Load control with the fields: the equilibrium of the stable branch at pressure `p`
-    /// recorded on `grid`: [`Self::pole_stretch_at`]'s Newton iteration, whose last step is
-    /// taken by the recording shot, and checked by its landing on the ring.
+    /// recorded on `grid`. Every Newton shot records the state and its λ0-sensitivity on the
+    /// grid, so the converged last step is applied to the recording to first order
+    /// ([`Meridian::corrected`]) instead of costing another shot.
     pub fn equilibrium_at(
         &self,
         p: f64,
@@ -473,8 +474,21 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             Some(h) => h,
             None => self.preview(p, limit),
         };
+        let mut raw: Vec<(f64, [f64; 8])> = Vec::new();
+        let param = [Param::PoleStretch];
         for _ in 0..30 {
-            let Some((rim, sens)) = self.shot_sensitive_to(l0, p, Param::PoleStretch) else {
+            let mut st = self.stats.get();
+            let shot = self.meridian.shoot_sensitive_recording::<8>(
+                l0,
+                p,
+                self.rk_tol(),
+                &param,
+                grid,
+                Some(&mut raw),
+                &mut st,
+            );
+            self.stats.set(st);
+            let Ok((rim, sens)) = shot else {
                 break;
             };
             let miss = rim.radius - k;
@@ -483,18 +497,22 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             }
             let step = -miss / sens.radius_dl0;
             let next = l0 + step;
-            let converged = miss.abs() <= self.ftol() || self.newton_done(step, l0);
-            if converged {
+            if miss.abs() <= self.ftol() || self.newton_done(step, l0) {
                 if !(next > k && next <= max) {
                     break;
                 }
-                let eq = self.state(next, p, grid)?;
-                let rim_miss = eq.fields.r.last().map_or(f64::INFINITY, |r| r - k);
-                if rim_miss.abs() <= 0.1 * self.tol * k {
-                    return Ok(eq);
-                }
-                l0 = next;
-                continue;
+                // The last Newton step is applied to the recorded shot to first order.
+                let Some(rec) = self.meridian.corrected(l0, step, p, &raw) else {
+                    break;
+                };
+                let pole_height = rim.pole_height + step * sens.pole_height_dl0;
+                return Ok(Equilibrium {
+                    pressure: p,
+                    pole_stretch: next,
+                    pole_height,
+                    volume: rim.volume + step * sens.volume_dl0,
+                    fields: Fields::from_recorded(&rec, pole_height),
+                });
             }
             l0 = next.clamp(k + 0.5 * (l0 - k), k + 2.0 * (l0 - k));
         }
@@ -588,7 +606,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             pole_stretch: l0,
             pole_height: rim.pole_height,
             volume: rim.volume,
-            fields: Fields::from_recorded(&rec),
+            fields: Fields::from_recorded(&rec, rim.pole_height),
         })
     }
 }
@@ -622,7 +640,7 @@ impl<M: MagnetTerm, F: InternalField> Shooting<'_, M, F> {
             pole_stretch: k,
             pole_height: 0.0,
             volume: 0.0,
-            fields: Fields::from_recorded(&rec),
+            fields: Fields::from_recorded(&rec, 0.0),
         }
     }
 }

@@ -21,9 +21,10 @@ pub struct Fields {
 }
 
 impl Fields {
-    /// Builds the fields from a recorded shot, shifting z so that z(1) = 0.
-    pub(crate) fn from_recorded(rec: &Recorded) -> Self {
-        let z_rim = rec.z.last().copied().unwrap_or(0.0);
+    /// Builds the fields from a recorded shot (z measured from the pole), shifting z by the
+    /// pole height so that z(1) = 0 whether or not the rim is among the recorded radii.
+    pub(crate) fn from_recorded(rec: &Recorded, pole_height: f64) -> Self {
+        let z_rim = -pole_height;
         let mut f = Fields {
             radius: rec.radius.clone(),
             r: rec.r.clone(),
