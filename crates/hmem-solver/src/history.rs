@@ -97,6 +97,20 @@ impl History {
     }
 }
 
+/// The membrane at time `t`: the magnet at the coupling of the scene's program, if any.
+pub(crate) fn membrane_at<M: MagnetTerm>(
+    material: &Material,
+    magnet: M,
+    spec: &HistorySpec,
+    t: f64,
+) -> Membrane<M> {
+    let magnet = match &spec.coupling {
+        Some(c) => magnet.with_coupling(c.value(t)),
+        None => magnet,
+    };
+    Membrane::new(material.clone(), magnet)
+}
+
 /// The creep problem for one magnet type.
 pub(crate) struct Creep<'a, M: MagnetTerm> {
     pub prestretch: f64,
@@ -118,11 +132,7 @@ const EQUILIBRIUM_TOL: f64 = 0.1;
 
 impl<M: MagnetTerm> Creep<'_, M> {
     fn membrane(&self, t: f64) -> Membrane<M> {
-        let magnet = match &self.spec.coupling {
-            Some(c) => self.magnet.with_coupling(c.value(t)),
-            None => self.magnet,
-        };
-        Membrane::new(self.material.clone(), magnet)
+        membrane_at(self.material, self.magnet, self.spec, t)
     }
 
     fn width(&self) -> usize {

@@ -61,6 +61,34 @@ fn first_step(tol: f64) -> f64 {
     0.05 * tol.powf(0.2)
 }
 
+impl Recorded {
+    /// A recording that starts with the pole: R = 0, r = z = 0, equibiaxial stretch `l0`.
+    pub(crate) fn with_pole(l0: f64, energy: hmem_physics::EnergyDerivs) -> Self {
+        Recorded {
+            radius: vec![0.0],
+            r: vec![0.0],
+            z: vec![0.0],
+            local: vec![Local {
+                l1: l0,
+                l2: l0,
+                cos: 1.0,
+                sin: 0.0,
+                energy,
+            }],
+        }
+    }
+}
+
+impl From<StepFailure> for ShotFailure {
+    fn from(e: StepFailure) -> Self {
+        match e {
+            StepFailure::Rhs { x }
+            | StepFailure::StepTooSmall { x }
+            | StepFailure::TooManySteps { x } => ShotFailure { at_radius: x },
+        }
+    }
+}
+
 /// Radius at which the pole series is applied: the O(R_s²) truncation stays 100× below `tol`.
 pub fn pole_start_radius(tol: f64) -> f64 {
     (0.1 * tol.sqrt()).min(1e-3)
@@ -136,17 +164,7 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
         let mut xi_obs = vec![1.0; n];
         let mut last_obs = l0;
         if let Some(rec) = record.as_deref_mut() {
-            *rec = Recorded::default();
-            rec.radius.push(0.0);
-            rec.r.push(0.0);
-            rec.z.push(0.0);
-            rec.local.push(Local {
-                l1: l0,
-                l2: l0,
-                cos: 1.0,
-                sin: 0.0,
-                energy: pole_energy,
-            });
+            *rec = Recorded::with_pole(l0, pole_energy);
         }
         let observe = |x: f64, y: &[f64; 4]| {
             let Some(rec) = record.as_deref_mut() else {
@@ -173,12 +191,7 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             record_at,
             observe,
             stats,
-        )
-        .map_err(|e| match e {
-            StepFailure::Rhs { x }
-            | StepFailure::StepTooSmall { x }
-            | StepFailure::TooManySteps { x } => ShotFailure { at_radius: x },
-        })?;
+        )?;
         Ok(RimState {
             radius: y1[0],
             pole_height: -y1[2],
@@ -292,12 +305,7 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
             record_at,
             keep,
             stats,
-        )
-        .map_err(|e| match e {
-            StepFailure::Rhs { x }
-            | StepFailure::StepTooSmall { x }
-            | StepFailure::TooManySteps { x } => ShotFailure { at_radius: x },
-        })?;
+        )?;
         let pi = std::f64::consts::PI;
         let mut sens = RimSensitivity {
             radius_dl0: f64::NAN,
@@ -348,17 +356,7 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
         let mut xi = vec![1.0; self.field.len()];
         self.field.at(0.0, &mut xi);
         let l0 = l0 + delta;
-        let mut rec = Recorded::default();
-        rec.radius.push(0.0);
-        rec.r.push(0.0);
-        rec.z.push(0.0);
-        rec.local.push(Local {
-            l1: l0,
-            l2: l0,
-            cos: 1.0,
-            sin: 0.0,
-            energy: self.membrane.energy(&Stretch::equibiaxial(l0), &xi),
-        });
+        let mut rec = Recorded::with_pole(l0, self.membrane.energy(&Stretch::equibiaxial(l0), &xi));
         let mut last = l0;
         for (x, y) in raw {
             let (r, q, z) = (

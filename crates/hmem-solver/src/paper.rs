@@ -16,7 +16,7 @@
 use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
-use crate::history::{History, HistoryPoint, HistorySpec, HistoryStats, Instability};
+use crate::history::{History, HistoryPoint, HistorySpec, HistoryStats, Instability, membrane_at};
 use crate::inversion::{Local, invert};
 use crate::meridian::Recorded;
 use crate::solution::{Equilibrium, Fields};
@@ -39,11 +39,7 @@ const POLE_START: f64 = 1e-8;
 
 impl<M: MagnetTerm> PaperMethod<'_, M> {
     fn membrane(&self, t: f64) -> Membrane<M> {
-        let magnet = match &self.spec.coupling {
-            Some(c) => self.magnet.with_coupling(c.value(t)),
-            None => self.magnet,
-        };
-        Membrane::new(self.material.clone(), magnet)
+        membrane_at(self.material, self.magnet, self.spec, t)
     }
 
     fn width(&self) -> usize {
@@ -87,17 +83,7 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
         };
         let mut y = [l0 * POLE_START, POLE_START * pole.d1, 0.0, 0.0];
         if let Some(rec) = rec.as_deref_mut() {
-            *rec = Recorded::default();
-            rec.radius.push(0.0);
-            rec.r.push(0.0);
-            rec.z.push(0.0);
-            rec.local.push(Local {
-                l1: l0,
-                l2: l0,
-                cos: 1.0,
-                sin: 0.0,
-                energy: pole,
-            });
+            *rec = Recorded::with_pole(l0, pole);
         }
         let add = |y: &[f64; 4], k: &[f64; 4], s: f64| {
             let mut o = *y;
