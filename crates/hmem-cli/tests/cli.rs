@@ -515,3 +515,70 @@ fn the_papers_method_finds_the_instability_to_a_time_step() {
     let (_, f5) = read_csv(&out.join("fields_t5.csv"));
     assert_eq!(f5.len(), 51);
 }
+
+/// Every way a scene can be wrong (issue 2): exit 2, the JSON path and the reason on stderr,
+/// nothing on stdout, and no file or directory written, for `run --out` and `run --summary`.
+#[test]
+fn every_kind_of_bad_scene_exits_2_with_its_path_and_writes_nothing() {
+    let cases: [(&str, &str, &str); 10] = [
+        (
+            r#"{"pressure": 0.6, "colour": 1}"#,
+            "at `colour`",
+            "unknown field `colour`",
+        ),
+        (r#"{"pressure": "high"}"#, "at `pressure`", "invalid type"),
+        (r#"{"pressure": NaN}"#, "at `pressure`", "expected value"),
+        (
+            r#"{"pressure": 0.6, "tolerance": 0}"#,
+            "at `tolerance`",
+            "tolerance must be in (0, 0.1]",
+        ),
+        (
+            r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.6, "relaxation_time": 1}, {"fraction": 0.6, "relaxation_time": 1}]}}"#,
+            "at `material.maxwell`",
+            "fractions sum to 1.2",
+        ),
+        (
+            r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": -2}]}}"#,
+            "at `material.maxwell[0].relaxation_time`",
+            "relaxation time must be positive",
+        ),
+        (
+            r#"{"pressure": 0.6, "magnet": {"model": "coulomb", "coupling": 0.1}}"#,
+            "at `magnet.model`",
+            "unknown magnet model `coulomb`",
+        ),
+        (
+            r#"{"pressure": 0.6, "prestretch": 0.9}"#,
+            "at `prestretch`",
+            "pre-stretch must be at least 1",
+        ),
+        (
+            r#"{"pressure": 2.5}"#,
+            "limit pressure 1.879",
+            "above the limit pressure",
+        ),
+        (
+            r#"{"pressure": 0.6, "tolerance": -1e-8}"#,
+            "at `tolerance`",
+            "tolerance must be in",
+        ),
+    ];
+    for (text, path, reason) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("s.json"), text).unwrap();
+        for args in [
+            vec!["run", "s.json", "--out", "o"],
+            vec!["run", "s.json", "--summary"],
+        ] {
+            let o = hmem(&args, dir.path());
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{text}: {err}");
+            assert!(err.contains("s.json"), "{text}: {err}");
+            assert!(err.contains(path), "{text}: want {path:?} in {err}");
+            assert!(err.contains(reason), "{text}: want {reason:?} in {err}");
+            assert!(o.stdout.is_empty(), "{text}");
+            assert_eq!(entries(dir.path()), ["s.json"], "{text}: {args:?}");
+        }
+    }
+}
