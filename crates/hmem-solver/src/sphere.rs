@@ -24,8 +24,8 @@ pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
     let xi = vec![1.0; m.material.n_internal()];
     let pressure = |m, k, l| pressure_with(m, &xi, k, l);
     let (mut best, mut pbest) = (2.0 * k, f64::NEG_INFINITY);
-    for i in 1..=16 {
-        let l = k * (1.0 + 0.1 * i as f64);
+    for i in 1..=8 {
+        let l = k * (1.0 + 0.2 * i as f64);
         let q = pressure(m, k, l);
         if q > pbest {
             (best, pbest) = (l, q);
@@ -34,8 +34,9 @@ pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
     if p >= pbest {
         return best;
     }
+    // A starting point only: 2⁻¹⁴ of the bracket is far inside Newton's reach.
     let (mut lo, mut hi) = (k * (1.0 + 1e-9), best);
-    for _ in 0..30 {
+    for _ in 0..14 {
         let mid = 0.5 * (lo + hi);
         if pressure(m, k, mid) < p {
             lo = mid;
@@ -60,11 +61,15 @@ fn half_angle(q: f64) -> f64 {
             hi = t;
         }
         let dg = (t * cos - sin) / (t * t);
+        // Converged (an exact zero would otherwise fall through to bisection below).
+        if (g / dg).abs() < 1e-12 {
+            return t;
+        }
         let mut next = t - g / dg;
         if !(next > lo && next < hi) {
             next = 0.5 * (lo + hi);
         }
-        if (next - t).abs() < 1e-12 {
+        if (next - t).abs() < 1e-10 {
             return next;
         }
         t = next;
