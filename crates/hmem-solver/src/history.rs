@@ -179,7 +179,10 @@ impl<M: MagnetTerm> Creep<'_, M> {
         if f.radius.len() != nodes.len() {
             return Err(SolverError::HistoryStalled {
                 time: t,
-                reason: "the equilibrium could not be sampled at every node".into(),
+                reason: "the membrane left the tensile domain at some radius (a compressed or \
+                         non-convex point: an opposing zhao2019 or yan2023 field stronger \
+                         than the tension); membrane theory has no equilibrium there"
+                    .into(),
             });
         }
         let w = self.width();
