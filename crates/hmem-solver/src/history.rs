@@ -16,6 +16,7 @@
 use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
+use crate::field::InternalField;
 use crate::meridian::Meridian;
 use crate::program::Program;
 use crate::radial::{NodalField, Nodes};
@@ -57,7 +58,7 @@ pub struct HistoryPoint {
     /// Limit pressure of the current branch (ξ frozen).
     pub limit_pressure: f64,
     pub wrinkled: Vec<[f64; 2]>,
-    /// The smallest branch dissipation rate over the nodes (≥ 0 by the second law).
+    /// The smallest branch dissipation rate over the output grid (≥ 0 by the second law).
     pub min_dissipation_rate: f64,
 }
 
@@ -216,13 +217,14 @@ impl<M: MagnetTerm> Creep<'_, M> {
         let p = self.spec.pressure.value(t);
         let eq = s.state(l0, p, self.grid)?;
         let limit = s.limit_point_near(near, Some(l0))?;
-        let at_nodes = s.state(l0, p, &nodes.radius)?;
-        let w = self.width();
-        let f = &at_nodes.fields;
-        let min_d = (0..f.radius.len().min(nodes.len()))
+        // The least dissipation over the output grid, with ξ interpolated there.
+        let f = &eq.fields;
+        let mut xi_at = vec![1.0; self.width()];
+        let min_d = (0..f.radius.len())
             .map(|j| {
+                field.at(f.radius[j], &mut xi_at);
                 let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
-                m.dissipation_rate(&st, &xi[j * w..(j + 1) * w])
+                m.dissipation_rate(&st, &xi_at)
             })
             .fold(f64::INFINITY, f64::min);
         Ok((eq, limit, min_d))
