@@ -20,10 +20,10 @@ pub fn find_python() -> Result<PathBuf> {
         candidates.push(PathBuf::from(name));
     }
     let mut roots = Vec::new();
-    if let Ok(out) = Command::new("pyenv").arg("root").output() {
-        if out.status.success() {
-            roots.push(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()));
-        }
+    if let Ok(out) = Command::new("pyenv").arg("root").output()
+        && out.status.success()
+    {
+        roots.push(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()));
     }
     if let Some(home) = std::env::var_os("HOME") {
         roots.push(Path::new(&home).join(".pyenv"));
