@@ -30,8 +30,6 @@ pub(crate) struct PaperMethod<'a, M: MagnetTerm> {
     pub radial_steps: usize,
     /// Tolerance of the secant iteration on the rim radius.
     pub tol: f64,
-    #[allow(dead_code)]
-    pub grid: &'a [f64],
 }
 
 /// Start of the fixed grid's first interval (the pole series applies below it).

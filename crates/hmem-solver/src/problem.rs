@@ -262,7 +262,6 @@ pub fn history(
             time_step,
             radial_steps,
             tol: problem.tolerance,
-            grid: &uniform_grid(problem.output_points),
         }
         .run(progress));
     }
