@@ -89,22 +89,6 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         r
     }
 
-    /// A shot with the sensitivity to one parameter only (8 equations instead of 12).
-    fn shot_sensitive_to(
-        &self,
-        l0: f64,
-        p: f64,
-        param: Param,
-    ) -> Option<(RimState, RimSensitivity)> {
-        let mut st = self.stats.get();
-        let r = self
-            .meridian
-            .shoot_sensitive::<8>(l0, p, self.rk_tol(), &[param], &mut st)
-            .ok();
-        self.stats.set(st);
-        r
-    }
-
     /// Meridional stress at the pole for pole stretch `l0` (it must be tensile).
     fn pole_tension(&self, l0: f64) -> f64 {
         let mut xi = vec![1.0; self.meridian.field.len()];
@@ -387,62 +371,19 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         })
     }
 
-    /// Load control: the pole stretch of the stable branch at pressure `p ≥ 0`.
-    ///
-    /// Newton from `hint` (or a spherical-cap estimate); the root is accepted if ∂r(1)/∂λ0 > 0
-    /// there (the stable side of the fold) and, when the limit point is known, below it.
-    /// Otherwise the limit point is computed and the root bracketed between the flat state
-    /// and the fold, which also diagnoses a pressure above the limit.
+    /// Load control: the pole stretch of the stable branch at pressure `p ≥ 0`: the Newton
+    /// iteration of [`Self::equilibrium_at`] without fields. The root is accepted if
+    /// ∂r(1)/∂λ0 > 0 there (the stable side of the fold) and, when the limit point is known,
+    /// below it; otherwise the root is bracketed between the flat state and the fold, which
+    /// also diagnoses a pressure above the limit.
     pub fn pole_stretch_at(
         &self,
         p: f64,
         limit: Option<&LimitPoint>,
         hint: Option<f64>,
     ) -> Result<f64, SolverError> {
-        if !p.is_finite() {
-            return Err(SolverError::NotFinite("pressure"));
-        }
-        let k = self.k();
-        if p == 0.0 {
-            return Ok(k);
-        }
-        if let Some(lim) = limit.filter(|l| p > l.pressure) {
-            return Err(SolverError::AboveLimitPressure {
-                pressure: p,
-                limit_pressure: lim.pressure,
-            });
-        }
-        let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
-        let mut l0 = hint
-            .filter(|h| *h > k && *h < max)
-            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
-        for _ in 0..30 {
-            let Some((rim, sens)) = self.shot_sensitive_to(l0, p, Param::PoleStretch) else {
-                break;
-            };
-            let miss = rim.radius - k;
-            if !(sens.radius_dl0 > 0.0) {
-                break; // past the fold
-            }
-            let step = -miss / sens.radius_dl0;
-            if miss.abs() <= self.ftol() || self.newton_done(step, l0) {
-                let l0 = l0 + step;
-                if l0 > k && l0 <= max {
-                    return Ok(l0);
-                }
-                break;
-            }
-            l0 = (l0 + step).clamp(k + 0.5 * (l0 - k), k + 2.0 * (l0 - k));
-        }
-        let computed;
-        let lim = match limit {
-            Some(l) => l,
-            None => {
-                computed = self.limit_point_near(None, hint)?;
-                &computed
-            }
-        };
-        self.pole_stretch_bracketed(p, lim)
+        self.equilibrium_at(p, limit, hint, &[])
+            .map(|eq| eq.pole_stretch)
     }
 
     /// Load control with the fields: the equilibrium of the stable branch at pressure `p`
