@@ -140,20 +140,34 @@ impl<M: MagnetTerm> Creep<'_, M> {
         self.material.n_internal()
     }
 
-    /// The equilibrium solver for one stage's membrane and ξ field.
-    fn shooting<'b>(
+    /// Runs `f` with the membrane at time `t`, the ξ field on `nodes` and the equilibrium
+    /// solver built on them (the set-up every stage, observation and fold search shares).
+    fn with_shooting<R>(
         &self,
-        m: &'b Membrane<M>,
-        field: &'b NodalField<'b>,
-    ) -> Result<Shooting<'b, M, NodalField<'b>>, SolverError> {
-        Shooting::new(
+        t: f64,
+        nodes: &Nodes,
+        xi: &[f64],
+        f: impl FnOnce(
+            &Membrane<M>,
+            &NodalField<'_>,
+            &Shooting<'_, M, NodalField<'_>>,
+        ) -> Result<R, SolverError>,
+    ) -> Result<R, SolverError> {
+        let m = self.membrane(t);
+        let field = NodalField {
+            nodes,
+            values: xi,
+            width: self.width(),
+        };
+        let s = Shooting::new(
             Meridian {
-                membrane: m,
-                field,
+                membrane: &m,
+                field: &field,
                 prestretch: self.prestretch,
             },
             EQUILIBRIUM_TOL * self.tol,
-        )
+        )?;
+        f(&m, &field, &s)
     }
 
     /// Equilibrium at time `t` under nodal ξ, and the creep rates it drives.
@@ -166,35 +180,30 @@ impl<M: MagnetTerm> Creep<'_, M> {
         stats: &mut HistoryStats,
     ) -> Result<Stage, SolverError> {
         stats.equilibria += 1;
-        let m = self.membrane(t);
-        let field = NodalField {
-            nodes,
-            values: xi,
-            width: self.width(),
-        };
-        let s = self.shooting(&m, &field)?;
-        let p = self.spec.pressure.value(t);
-        let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
-        let l0 = eq.pole_stretch;
-        let f = &eq.fields;
-        if f.radius.len() != nodes.len() {
-            return Err(SolverError::HistoryStalled {
-                time: t,
-                reason: "the membrane left the tensile domain at some radius (a compressed or \
-                         non-convex point: an opposing zhao2019 or yan2023 field stronger \
-                         than the tension); membrane theory has no equilibrium there"
-                    .into(),
-            });
-        }
-        let w = self.width();
-        let mut rate = vec![0.0; xi.len()];
-        for j in 0..nodes.len() {
-            let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
-            m.internal_rate(&st, &xi[j * w..(j + 1) * w], &mut rate[j * w..(j + 1) * w]);
-        }
-        Ok(Stage {
-            pole_stretch: l0,
-            rate,
+        self.with_shooting(t, nodes, xi, |m, _, s| {
+            let p = self.spec.pressure.value(t);
+            let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
+            let l0 = eq.pole_stretch;
+            let f = &eq.fields;
+            if f.radius.len() != nodes.len() {
+                return Err(SolverError::HistoryStalled {
+                    time: t,
+                    reason: "the membrane left the tensile domain at some radius (a compressed or \
+                             non-convex point: an opposing zhao2019 or yan2023 field stronger \
+                             than the tension); membrane theory has no equilibrium there"
+                        .into(),
+                });
+            }
+            let w = self.width();
+            let mut rate = vec![0.0; xi.len()];
+            for j in 0..nodes.len() {
+                let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
+                m.internal_rate(&st, &xi[j * w..(j + 1) * w], &mut rate[j * w..(j + 1) * w]);
+            }
+            Ok(Stage {
+                pole_stretch: l0,
+                rate,
+            })
         })
     }
 
@@ -207,27 +216,22 @@ impl<M: MagnetTerm> Creep<'_, M> {
         l0: f64,
         near: Option<&LimitPoint>,
     ) -> Result<(Equilibrium, LimitPoint, f64), SolverError> {
-        let m = self.membrane(t);
-        let field = NodalField {
-            nodes,
-            values: xi,
-            width: self.width(),
-        };
-        let s = self.shooting(&m, &field)?;
-        let p = self.spec.pressure.value(t);
-        let eq = s.state(l0, p, self.grid)?;
-        let limit = s.limit_point_near(near, Some(l0))?;
-        // The least dissipation over the output grid, with ξ interpolated there.
-        let f = &eq.fields;
-        let mut xi_at = vec![1.0; self.width()];
-        let min_d = (0..f.radius.len())
-            .map(|j| {
-                field.at(f.radius[j], &mut xi_at);
-                let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
-                m.dissipation_rate(&st, &xi_at)
-            })
-            .fold(f64::INFINITY, f64::min);
-        Ok((eq, limit, min_d))
+        self.with_shooting(t, nodes, xi, |m, field, s| {
+            let p = self.spec.pressure.value(t);
+            let eq = s.state(l0, p, self.grid)?;
+            let limit = s.limit_point_near(near, Some(l0))?;
+            // The least dissipation over the output grid, with ξ interpolated there.
+            let f = &eq.fields;
+            let mut xi_at = vec![1.0; self.width()];
+            let min_d = (0..f.radius.len())
+                .map(|j| {
+                    field.at(f.radius[j], &mut xi_at);
+                    let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
+                    m.dissipation_rate(&st, &xi_at)
+                })
+                .fold(f64::INFINITY, f64::min);
+            Ok((eq, limit, min_d))
+        })
     }
 
     /// The fold state at `t` under ξ (where the instability is reported).
@@ -239,18 +243,13 @@ impl<M: MagnetTerm> Creep<'_, M> {
         near: Option<&LimitPoint>,
         stable: Option<f64>,
     ) -> Result<(Equilibrium, LimitPoint), SolverError> {
-        let m = self.membrane(t);
-        let field = NodalField {
-            nodes,
-            values: xi,
-            width: self.width(),
-        };
-        let s = self.shooting(&m, &field)?;
-        let limit = s.limit_point_near(near, stable)?;
-        Ok((
-            s.state(limit.pole_stretch, limit.pressure, self.grid)?,
-            limit,
-        ))
+        self.with_shooting(t, nodes, xi, |_, _, s| {
+            let limit = s.limit_point_near(near, stable)?;
+            Ok((
+                s.state(limit.pole_stretch, limit.pressure, self.grid)?,
+                limit,
+            ))
+        })
     }
 
     /// Chooses the number of Chebyshev intervals: the smallest N in 8, 12, 16, … 96 whose
