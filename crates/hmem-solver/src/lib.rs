@@ -18,12 +18,17 @@ pub mod roots;
 pub mod shooting;
 pub mod solution;
 pub mod sphere;
+pub mod sweep;
 
 pub use error::SolverError;
 pub use field::{InternalField, Unrelaxed};
 pub use history::{History, HistoryPoint, HistorySpec, Instability, Method};
 pub use meridian::{Meridian, RimState};
-pub use problem::{Control, Curve, CurvePoint, Magnet, Problem, Report, curve, history, solve};
+pub use problem::{
+    Control, Curve, CurvePoint, Magnet, Problem, Report, curve, equilibrium, equilibrium_qu2024,
+    history, solve,
+};
 pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};
 pub use solution::{Equilibrium, Fields, LimitPoint};
+pub use sweep::{SweepMethod, SweepPoint, SweepState, sweep};

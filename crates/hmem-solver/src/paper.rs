@@ -32,6 +32,9 @@ pub(crate) struct PaperMethod<'a, M: MagnetTerm> {
     pub tol: f64,
 }
 
+/// Secant iterations before the shooting counts as failed.
+const SECANT_ITERATIONS: usize = 50;
+
 /// Start of the fixed grid's first interval (the pole series applies below it).
 const POLE_START: f64 = 1e-8;
 
@@ -121,7 +124,7 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
         let (mut a, mut b) = (guess, guess * (1.0 + 1e-4));
         let (mut fa, mut fb) = (miss(a)?, miss(b)?);
         let mut converged = false;
-        for _ in 0..50 {
+        for _ in 0..SECANT_ITERATIONS {
             if fb.abs() <= 0.01 * self.tol * k {
                 converged = true;
                 break;
@@ -169,6 +172,30 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
                 fields,
             },
         ))
+    }
+
+    /// The equilibrium at t = 0 (ξ ≡ 1) from the spherical-cap guess or `hint`: what the
+    /// paper's procedure computes for a hyperelastic scene.
+    pub(crate) fn initial(&self, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
+        if self.radial_steps < 2 {
+            return Err(SolverError::Program(
+                "the qu2024 method needs radial_steps >= 2".into(),
+            ));
+        }
+        let xi = vec![1.0; (self.radial_steps + 1) * self.width()];
+        let guess = hint.unwrap_or_else(|| {
+            crate::sphere::pole_stretch(
+                &self.membrane(0.0),
+                self.prestretch,
+                self.spec.pressure.value(0.0),
+            )
+        });
+        self.equilibrium(0.0, &xi, guess)
+            .map(|(_, eq)| eq)
+            .ok_or(SolverError::NoConvergence {
+                what: "the qu2024 secant shooting on the stable branch",
+                evaluations: SECANT_ITERATIONS,
+            })
     }
 
     /// dξ/dt at the nodes from the state recorded on them.

@@ -133,6 +133,81 @@ pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
     with_membrane!(problem, m => solve_with(problem, &m))
 }
 
+/// The equilibrium alone, on `problem.output_points` points (none if 0): no limit point
+/// (unless the Newton solve fails and needs its bracket) and no error estimate. What a sweep
+/// needs; [`solve`] gives the full report. `hint` is a pole stretch to start Newton from.
+pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
+    with_membrane!(problem, m => equilibrium_with(problem, &m, hint))
+}
+
+/// The equilibrium by the paper's procedure ([`crate::paper`]): secant shooting with RK4 on a
+/// fixed grid of `radial_steps` intervals, fields on that grid. Load control only.
+pub fn equilibrium_qu2024(
+    problem: &Problem,
+    radial_steps: usize,
+    hint: Option<f64>,
+) -> Result<Equilibrium, SolverError> {
+    let Control::Pressure(p) = problem.control else {
+        return Err(SolverError::Program(
+            "the qu2024 method is load-controlled: give a pressure".into(),
+        ));
+    };
+    let spec = crate::history::HistorySpec {
+        end: 0.0,
+        outputs: Vec::new(),
+        pressure: crate::program::Program::constant(p.abs()),
+        coupling: None,
+        method: crate::history::Method::Qu2024 {
+            time_step: 1.0,
+            radial_steps,
+        },
+    };
+    let eq = with_magnet_term!(problem, magnet => crate::paper::PaperMethod {
+        prestretch: problem.prestretch,
+        material: &problem.material,
+        magnet,
+        spec: &spec,
+        time_step: 1.0,
+        radial_steps,
+        tol: problem.tolerance,
+    }
+    .initial(hint))?;
+    Ok(if p < 0.0 { eq.mirrored() } else { eq })
+}
+
+fn equilibrium_with<M: MagnetTerm>(
+    problem: &Problem,
+    m: &Membrane<M>,
+    hint: Option<f64>,
+) -> Result<Equilibrium, SolverError> {
+    let field = Unrelaxed {
+        len: m.material.n_internal(),
+    };
+    let s = Shooting::new(
+        Meridian {
+            membrane: m,
+            field: &field,
+            prestretch: problem.prestretch,
+        },
+        problem.tolerance,
+    )?;
+    let grid = if problem.output_points == 0 {
+        Vec::new()
+    } else {
+        uniform_grid(problem.output_points)
+    };
+    match problem.control {
+        Control::Pressure(p) => {
+            let eq = s.equilibrium_at(p.abs(), None, hint, &grid)?;
+            Ok(if p < 0.0 { eq.mirrored() } else { eq })
+        }
+        Control::PoleStretch(l0) => {
+            let p = s.pressure_at(l0, None)?;
+            s.state(l0, p, &grid)
+        }
+    }
+}
+
 /// Traces the equilibrium curve with `n` points from the flat state to `overshoot` times the
 /// limit pole stretch (past the limit point).
 pub fn curve(problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {

@@ -1,0 +1,97 @@
+//! Sweeps of equilibria over a (pressure, coupling) grid, such as the volume contours of the
+//! paper's Fig. 19.
+//!
+//! A sweep models only what it reports: the pole stretch, pole height and volume of each
+//! point, with no fields, no limit point (unless a Newton solve fails and needs the bracket)
+//! and no error estimate. Each column of fixed coupling is solved in the given order of
+//! pressures, warm-started from the point before it; columns run in parallel (rayon).
+
+use rayon::prelude::*;
+
+use crate::error::SolverError;
+use crate::problem::{Control, Magnet, Problem, equilibrium, equilibrium_qu2024};
+
+/// How each point of a sweep is solved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SweepMethod {
+    /// hmem's default Newton shooting at the problem's tolerance.
+    Adaptive,
+    /// The paper's procedure: secant shooting with RK4 on a fixed radial grid.
+    Qu2024 { radial_steps: usize },
+}
+
+/// The scalars of one equilibrium of a sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepState {
+    pub pole_stretch: f64,
+    pub pole_height: f64,
+    pub volume: f64,
+}
+
+/// One point of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    pub pressure: f64,
+    pub coupling: f64,
+    pub state: Result<SweepState, SolverError>,
+}
+
+/// Solves `base` at every (pressure, coupling) of the grid, with `base.magnet`'s model (or
+/// none when `base.magnet` is `None`, in which case `couplings` must be `[0.0]`). Points come
+/// back coupling-major: index `j * pressures.len() + i` holds `(pressures[i], couplings[j])`.
+/// A failed point (e.g. above its limit pressure) carries its error; the rest still run.
+pub fn sweep(
+    base: &Problem,
+    pressures: &[f64],
+    couplings: &[f64],
+    method: SweepMethod,
+) -> Result<Vec<SweepPoint>, SolverError> {
+    if base.magnet.is_none() && couplings.iter().any(|&c| c != 0.0) {
+        return Err(SolverError::Program(
+            "a sweep over couplings needs a magnet model in the base problem".into(),
+        ));
+    }
+    let columns: Vec<Vec<SweepPoint>> = couplings
+        .par_iter()
+        .map(|&coupling| column(base, pressures, coupling, method))
+        .collect();
+    Ok(columns.into_iter().flatten().collect())
+}
+
+fn column(
+    base: &Problem,
+    pressures: &[f64],
+    coupling: f64,
+    method: SweepMethod,
+) -> Vec<SweepPoint> {
+    let mut problem = Problem {
+        output_points: 0,
+        magnet: base.magnet.map(|m| Magnet { coupling, ..m }),
+        ..base.clone()
+    };
+    let mut hint = None;
+    pressures
+        .iter()
+        .map(|&pressure| {
+            problem.control = Control::Pressure(pressure);
+            let state = match method {
+                SweepMethod::Adaptive => equilibrium(&problem, hint),
+                SweepMethod::Qu2024 { radial_steps } => {
+                    equilibrium_qu2024(&problem, radial_steps, hint)
+                }
+            }
+            .map(|eq| SweepState {
+                pole_stretch: eq.pole_stretch,
+                pole_height: eq.pole_height,
+                volume: eq.volume,
+            });
+            // ±P share a pole stretch (mirror images), so any solved point is a warm start.
+            hint = state.as_ref().ok().map(|s| s.pole_stretch);
+            SweepPoint {
+                pressure,
+                coupling,
+                state,
+            }
+        })
+        .collect()
+}
