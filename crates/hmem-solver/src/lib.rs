@@ -26,7 +26,7 @@ pub use history::{History, HistoryPoint, HistorySpec, Instability, Method};
 pub use meridian::{Meridian, RimState};
 pub use problem::{
     Control, Curve, CurvePoint, Magnet, Problem, Report, curve, equilibrium, equilibrium_qu2024,
-    history, solve,
+    history, limit_point, solve,
 };
 pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};

@@ -140,6 +140,24 @@ pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, 
     with_membrane!(problem, m => equilibrium_with(problem, &m, hint))
 }
 
+/// The limit point of the problem's equilibrium curve alone (its control is ignored).
+pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
+    with_membrane!(problem, m => {
+        let field = Unrelaxed {
+            len: m.material.n_internal(),
+        };
+        Shooting::new(
+            Meridian {
+                membrane: &m,
+                field: &field,
+                prestretch: problem.prestretch,
+            },
+            problem.tolerance,
+        )?
+        .limit_point()
+    })
+}
+
 /// The equilibrium by the paper's procedure ([`crate::paper`]): secant shooting with RK4 on a
 /// fixed grid of `radial_steps` intervals, fields on that grid. Load control only.
 pub fn equilibrium_qu2024(

@@ -76,8 +76,10 @@ fn column(
             problem.control = Control::Pressure(pressure);
             let state = match method {
                 SweepMethod::Adaptive => equilibrium(&problem, hint),
+                // The secant iteration has no safeguard, so the previous point's λ0 is a
+                // worse start than the spherical-cap guess at low pressure.
                 SweepMethod::Qu2024 { radial_steps } => {
-                    equilibrium_qu2024(&problem, radial_steps, hint)
+                    equilibrium_qu2024(&problem, radial_steps, None)
                 }
             }
             .map(|eq| SweepState {
