@@ -98,6 +98,23 @@ impl History {
     }
 }
 
+/// The value at `x` of the polynomial through the last (up to three) points `(x_i, y_i)`
+/// (Lagrange form; the points have distinct `x_i`).
+fn extrapolate(points: &[(f64, f64)], x: f64) -> f64 {
+    let pts = &points[points.len().saturating_sub(3)..];
+    let mut sum = 0.0;
+    for (i, &(xi, yi)) in pts.iter().enumerate() {
+        let mut w = 1.0;
+        for (j, &(xj, _)) in pts.iter().enumerate() {
+            if i != j {
+                w *= (x - xj) / (xi - xj);
+            }
+        }
+        sum += w * yi;
+    }
+    sum
+}
+
 /// The membrane at time `t`: the magnet at the coupling of the scene's program, if any.
 pub(crate) fn membrane_at<M: MagnetTerm>(
     material: &Material,
@@ -293,9 +310,12 @@ impl<M: MagnetTerm> Creep<'_, M> {
         let n = xi.len();
         let mut k: Vec<Vec<f64>> = Vec::with_capacity(7);
         k.push(first.rate.clone());
-        let mut hint = Some(first.pole_stretch);
+        // λ0 at the times solved so far in this step: each stage's Newton starts from their
+        // extrapolation to its time, which usually leaves a single shot to converge.
+        let mut known: Vec<(f64, f64)> = vec![(0.0, first.pole_stretch)];
         let mut last = None;
         for s in 1..7 {
+            let hint = Some(extrapolate(&known, C[s] * h));
             let mut y = xi.to_vec();
             for (j, kj) in k.iter().enumerate() {
                 let a = A[s][j];
@@ -306,7 +326,9 @@ impl<M: MagnetTerm> Creep<'_, M> {
                 }
             }
             let st = self.stage(t + C[s] * h, nodes, &y, hint, stats)?;
-            hint = Some(st.pole_stretch);
+            if known.iter().all(|&(c, _)| c != C[s] * h) {
+                known.push((C[s] * h, st.pole_stretch));
+            }
             k.push(st.rate.clone());
             if s == 6 {
                 last = Some((y, st));
