@@ -1,5 +1,5 @@
-//! `hmem`: solve a scene file (docs/scene.md), run its creep history, or trace its
-//! equilibrium curve.
+//! `hmem`: solve a scene file (docs/scene.md), run its creep history, trace its
+//! equilibrium curve, or draw the paper's figures.
 //!
 //! Exit status: 0 on success (a history that ends in an instability included); 2 when the
 //! input is at fault (the scene does not parse or validate, or asks for something with no
@@ -15,6 +15,8 @@ use clap::{Parser, Subcommand};
 use hmem_io::{HistoryOutcome, IoError, Job, Outcome, Scene};
 use hmem_solver::{Method, Report, SolverError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+mod figures;
 
 #[derive(Parser)]
 #[command(
@@ -56,6 +58,22 @@ enum Command {
         /// pre-stretch (1.5 goes half as far again past the limit point).
         #[arg(long, value_name = "X", default_value_t = 1.5, value_parser = positive)]
         overshoot: f64,
+    },
+    /// Compute and draw the result figures of Qu, Chen & Wang 2024 (and `models`, the three
+    /// magnet models side by side); write DIR/<id>.png and DIR/<id>.svg.
+    Figures {
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "out/figures")]
+        out: PathBuf,
+        /// Only these figures, comma-separated (e.g. fig08,fig19,models).
+        #[arg(long, value_name = "IDS", value_delimiter = ',')]
+        only: Option<Vec<String>>,
+        /// Fewer output points and a looser tolerance (seconds instead of minutes).
+        #[arg(long)]
+        quick: bool,
+        /// Directory of the paper's scenes.
+        #[arg(long, value_name = "DIR", default_value = "fixtures/scenes/paper")]
+        scenes: PathBuf,
     },
 }
 
@@ -128,6 +146,12 @@ fn run(command: Command) -> anyhow::Result<()> {
                 curve.limit.pole_stretch
             );
         }
+        Command::Figures {
+            out,
+            only,
+            quick,
+            scenes,
+        } => figures::run(&scenes, &out, only.as_deref(), quick)?,
     }
     Ok(())
 }
@@ -239,6 +263,9 @@ fn exit_status(e: &anyhow::Error) -> u8 {
     }
     if let Some(s) = e.downcast_ref::<SolverError>() {
         return if caused_by_input(s) { 2 } else { 1 };
+    }
+    if let Some(f) = e.downcast_ref::<hmem_figures::FigureError>() {
+        return if f.is_input_error() { 2 } else { 1 };
     }
     1
 }
