@@ -1,7 +1,8 @@
 //! Drawing a computed figure with plotters: PNG (bitmap backend) and SVG (SVG backend), the
 //! same code for both. Panels are laid out like the paper's (a)–(d); each has its axis labels
 //! in the paper's notation and a legend in the corner where it covers the fewest points. A
-//! history that lost equilibrium ends in a cross, and its legend says when.
+//! history that lost equilibrium ends in a cross, and its legend says when. When every panel
+//! shows the same curves (the pole histories) one legend above the panels serves them all.
 //!
 //! Text uses DejaVu Sans embedded in the crate (`assets/`, license there), registered with
 //! plotters' `ab_glyph` font support, so no system font or fontconfig is needed.
@@ -384,6 +385,7 @@ fn draw_lines<DB: DrawingBackend>(
     };
     let mut chart = ChartBuilder::on(area)
         .margin(k.px(12.0))
+        .margin_right(k.px(24.0))
         .caption(panel_caption(panel), k.font(18.0))
         .x_label_area_size(k.px(44.0))
         .y_label_area_size(k.px(64.0))
@@ -437,8 +439,11 @@ fn draw_lines<DB: DrawingBackend>(
                 )
                 .drawn()?;
         }
+        // A history against t* ends in a cross where equilibrium is lost (a fold shape's last
+        // point is the rim, where a cross would say nothing).
         if let Some(&last) = line.points.last()
             && line.instability.is_some()
+            && panel.x == Quantity::Time
         {
             chart
                 .draw_series(std::iter::once(Cross::new(
@@ -511,6 +516,7 @@ fn draw_map<DB: DrawingBackend>(
     let (y0, y1) = (ey[0], ey[ey.len() - 1]);
     let mut chart = ChartBuilder::on(&main)
         .margin(k.px(12.0))
+        .margin_right(k.px(24.0))
         .caption(panel_caption(panel), k.font(18.0))
         .x_label_area_size(k.px(44.0))
         .y_label_area_size(k.px(64.0))
