@@ -1,5 +1,6 @@
-//! Repository tasks: `cargo xtask validate [--update]`.
+//! Repository tasks: `cargo xtask validate [--update]`, `cargo xtask bench [--quick]`.
 
+mod bench;
 mod python;
 mod validate;
 
@@ -27,6 +28,19 @@ enum Task {
         #[arg(long)]
         no_solid: bool,
     },
+    /// Work-precision benchmark of hmem against the paper's method and FEniCSx: tables,
+    /// CSV and plots in target/bench/.
+    Bench {
+        /// Two settings per method and single runs (a smoke test, about a minute).
+        #[arg(long)]
+        quick: bool,
+        /// Skip FEniCSx (hmem and the paper's method only).
+        #[arg(long)]
+        no_fenicsx: bool,
+        /// Only these cases: equilibrium_field, limit_pressure, creep_p09, creep_p10, sweep.
+        #[arg(long, num_args = 1..)]
+        only: Vec<String>,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -37,6 +51,11 @@ fn main() -> std::process::ExitCode {
             only,
             no_solid,
         } => validate::run(update, &only, no_solid),
+        Task::Bench {
+            quick,
+            no_fenicsx,
+            only,
+        } => bench::run(quick, no_fenicsx, &only).map(|()| true),
     };
     match result {
         Ok(true) => std::process::ExitCode::SUCCESS,

@@ -9,7 +9,7 @@ use hmem_validation::{Row, compare, table, thin_solid, thin_solid_table};
 
 use crate::python;
 
-fn root() -> PathBuf {
+pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .map(Path::to_path_buf)

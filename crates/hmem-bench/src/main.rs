@@ -1,0 +1,114 @@
+//! `hmem-bench`: the work–precision benchmark of issue 5 (driven by `cargo xtask bench`).
+//!
+//! Measures hmem's default method at a ladder of tolerances and the paper's procedure
+//! (`qu2024`) at a ladder of steps on five scenes, merges FEniCSx's timings if given, and
+//! writes `<out>/<case>.csv`, `<out>/<case>.png|svg` and `<out>/summary.md`.
+
+mod cases;
+mod fenicsx;
+mod plot;
+mod report;
+mod timing;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Parser;
+
+use crate::cases::{CreepQuantity, Ladders};
+
+#[derive(Parser)]
+#[command(about = "Work-precision benchmark of hmem against the paper's method and FEniCSx")]
+struct Args {
+    /// Output directory.
+    #[arg(long, default_value = "target/bench")]
+    out: PathBuf,
+    /// FEniCSx timings written by validation/fenicsx/bench.py.
+    #[arg(long)]
+    fenicsx: Option<PathBuf>,
+    /// Two settings per method, single runs, a 9 × 9 sweep (a smoke test).
+    #[arg(long)]
+    quick: bool,
+    /// Only these cases (equilibrium_field, limit_pressure, creep_p09, creep_p10, sweep).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+}
+
+const CASES: [&str; 5] = [
+    "equilibrium_field",
+    "limit_pressure",
+    "creep_p09",
+    "creep_p10",
+    "sweep",
+];
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    if let Some(bad) = args.only.iter().find(|c| !CASES.contains(&c.as_str())) {
+        anyhow::bail!("unknown case {bad:?}; the cases are {}", CASES.join(", "));
+    }
+    let ladders = if args.quick {
+        Ladders::quick()
+    } else {
+        Ladders::full()
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let mut log = |s: &str| eprintln!("{s}");
+    let wanted = |c: &str| args.only.is_empty() || args.only.iter().any(|o| o == c);
+    let mut cases = Vec::new();
+    for name in CASES.into_iter().filter(|c| wanted(c)) {
+        eprintln!("== {name}");
+        cases.push(match name {
+            "equilibrium_field" => cases::equilibrium_field(&ladders, &mut log)?,
+            "limit_pressure" => cases::limit_pressure(&ladders, &mut log)?,
+            "creep_p09" => cases::creep(
+                name,
+                0.9,
+                CreepQuantity::FinalPoleHeight,
+                &ladders,
+                &mut log,
+            )?,
+            "creep_p10" => cases::creep(
+                name,
+                1.0,
+                CreepQuantity::InstabilityTime,
+                &ladders,
+                &mut log,
+            )?,
+            _ => cases::sweep_volumes(&ladders, &mut log)?,
+        });
+    }
+    let mut machine = format!(
+        "Machine: {} logical cores, rayon threads {}; hmem-bench {} (release).",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        rayon::current_num_threads(),
+        if args.quick { "--quick" } else { "full" }
+    );
+    if let Some(path) = &args.fenicsx {
+        let run = fenicsx::read(path)?;
+        fenicsx::merge(&run, &mut cases)?;
+        machine.push_str(&format!(
+            " FEniCSx: import {:.2} s (not in any time below); form compilation per \
+             discretisation listed separately.",
+            run.import_seconds
+        ));
+    } else {
+        machine.push_str(" FEniCSx: not run.");
+    }
+    plot::register_font()?;
+    for case in &cases {
+        let stem = args.out.join(&case.name);
+        std::fs::write(stem.with_extension("csv"), report::csv(case))?;
+        plot::work_precision(case, &stem)?;
+    }
+    let summary = report::markdown(&cases, &machine);
+    std::fs::write(args.out.join("summary.md"), &summary)?;
+    std::fs::write(
+        args.out.join("results.json"),
+        serde_json::to_string_pretty(&cases)?,
+    )?;
+    println!("{summary}");
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
