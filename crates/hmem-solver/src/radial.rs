@@ -48,8 +48,43 @@ impl Nodes {
     }
 
     /// Interpolates `values` (node-major, `width` per node) at radius `r` into `out`.
+    ///
+    /// This runs at every right-hand-side evaluation of every shot of a creep history, so
+    /// the common widths (one or two branches: 2 or 4 dashpot stretches) get a loop with
+    /// the width known at compile time.
     pub fn interpolate(&self, values: &[f64], width: usize, r: f64, out: &mut [f64]) {
         let s = r * r;
+        match width {
+            1 => self.interpolate_fixed::<1>(values, s, out),
+            2 => self.interpolate_fixed::<2>(values, s, out),
+            4 => self.interpolate_fixed::<4>(values, s, out),
+            _ => self.interpolate_long(values, width, s, out),
+        }
+    }
+
+    fn interpolate_fixed<const W: usize>(&self, values: &[f64], s: f64, out: &mut [f64]) {
+        let mut acc = [0.0; W];
+        let mut den = 0.0;
+        for (j, (&sj, &wj)) in self.s.iter().zip(&self.weight).enumerate() {
+            let v = &values[j * W..(j + 1) * W];
+            let d = s - sj;
+            if d == 0.0 {
+                out.copy_from_slice(v);
+                return;
+            }
+            let c = wj / d;
+            den += c;
+            for k in 0..W {
+                acc[k] += c * v[k];
+            }
+        }
+        for k in 0..W {
+            out[k] = acc[k] / den;
+        }
+    }
+
+    /// [`Self::interpolate`] for any width.
+    fn interpolate_long(&self, values: &[f64], width: usize, s: f64, out: &mut [f64]) {
         let mut den = 0.0;
         out.fill(0.0);
         for (j, (&sj, &wj)) in self.s.iter().zip(&self.weight).enumerate() {
@@ -110,6 +145,35 @@ impl InternalField for NodalField<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fixed_width_and_general_interpolation_agree_and_hit_nodes_exactly() {
+        let nodes = Nodes::new(12);
+        let vals: Vec<f64> = (0..3 * nodes.len())
+            .map(|i| (i as f64 * 0.7).sin())
+            .collect();
+        for i in 0..=50 {
+            let r = i as f64 / 50.0;
+            let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+            nodes.interpolate(&vals[..2 * nodes.len()], 2, r, &mut a);
+            nodes.interpolate_long(&vals[..2 * nodes.len()], 2, r * r, &mut b);
+            for c in 0..2 {
+                assert!(
+                    (a[c] - b[c]).abs() <= 1e-14 * (1.0 + b[c].abs()),
+                    "{r}: {a:?} {b:?}"
+                );
+            }
+        }
+        let mut at = [0.0; 2];
+        nodes.interpolate(&vals[..2 * nodes.len()], 2, nodes.radius[3], &mut at);
+        assert_eq!(at, [vals[6], vals[7]]);
+        // A width without its own loop takes the general one.
+        let mut three = [0.0; 3];
+        nodes.interpolate(&vals[..3 * nodes.len()], 3, 0.37, &mut three);
+        let mut three_long = [0.0; 3];
+        nodes.interpolate_long(&vals[..3 * nodes.len()], 3, 0.37 * 0.37, &mut three_long);
+        assert_eq!(three, three_long);
+    }
 
     #[test]
     fn interpolation_converges_spectrally_for_a_smooth_even_field() {

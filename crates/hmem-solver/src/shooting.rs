@@ -251,10 +251,72 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         near: Option<&LimitPoint>,
         stable: Option<f64>,
     ) -> Result<LimitPoint, SolverError> {
+        if let Some(found) = near.and_then(|n| self.limit_point_newton(n)) {
+            return Ok(found);
+        }
         if let Some(found) = near.and_then(|n| self.limit_point_bracketed_near(n)) {
             return found;
         }
         self.limit_point_scan(stable)
+    }
+
+    /// Newton on the fold system r(1; λ0, P) = k, ∂r(1)/∂λ0 = 0 from a nearby fold (the
+    /// previous time step's). The residuals are exact (one sensitivity shot); the second
+    /// derivatives of r(1) in the Jacobian are differences of two more shots, taken once
+    /// and kept (a chord method: an inexact Jacobian slows convergence, it does not bias
+    /// the root). `None` if it does not converge to a maximum of P(λ0) close to `near`;
+    /// the caller then falls back to bracketing.
+    fn limit_point_newton(&self, near: &LimitPoint) -> Option<LimitPoint> {
+        let k = self.k();
+        let (mut l0, mut p) = (near.pole_stretch, near.pressure);
+        if !(l0 > k && p > 0.0) {
+            return None;
+        }
+        let xtol = 1e-3 * self.tol.sqrt() * l0;
+        let (dl, dp) = (1e-4 * (l0 - k), 1e-4 * p);
+        let mut second: Option<(f64, f64)> = None; // (∂σ/∂λ0, ∂σ/∂P), σ = ∂r(1)/∂λ0
+        for _ in 0..8 {
+            let (rim, s) = self.shot_sensitive(l0, p)?;
+            let (f1, f2) = (rim.radius - k, s.radius_dl0);
+            let (s_l, s_p) = match second {
+                Some(j) => j,
+                None => {
+                    let (_, a) = self.shot_sensitive(l0 + dl, p)?;
+                    let (_, b) = self.shot_sensitive(l0, p + dp)?;
+                    let j = ((a.radius_dl0 - f2) / dl, (b.radius_dl0 - f2) / dp);
+                    // A maximum of P(λ0): σ falls through zero as λ0 grows.
+                    if !(j.0 < 0.0) {
+                        return None;
+                    }
+                    second = Some(j);
+                    j
+                }
+            };
+            let det = s.radius_dl0 * s_p - s.radius_dp * s_l;
+            if !(det != 0.0 && det.is_finite()) {
+                return None;
+            }
+            let step_l = (-f1 * s_p + s.radius_dp * f2) / det;
+            let step_p = (-s.radius_dl0 * f2 + s_l * f1) / det;
+            let (next_l, next_p) = (l0 + step_l, p + step_p);
+            // Stay near the guess: a far root belongs to another search.
+            let far = (next_l - near.pole_stretch).abs() > 0.2 * (near.pole_stretch - k);
+            if !(next_l > k && next_p > 0.0) || far {
+                return None;
+            }
+            if step_l.abs() <= xtol && f1.abs() <= self.ftol() && self.newton_done(step_p, p) {
+                return Some(LimitPoint {
+                    pressure: next_p,
+                    pole_stretch: next_l,
+                    pole_height: rim.pole_height
+                        + step_l * s.pole_height_dl0
+                        + step_p * s.pole_height_dp,
+                    volume: rim.volume + step_l * s.volume_dl0 + step_p * s.volume_dp,
+                });
+            }
+            (l0, p) = (next_l, next_p);
+        }
+        None
     }
 
     fn limit_point_bracketed_near(
