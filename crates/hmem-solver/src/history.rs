@@ -137,6 +137,8 @@ pub(crate) struct Creep<'a, M: MagnetTerm> {
     pub spec: &'a HistorySpec,
     pub tol: f64,
     pub grid: &'a [f64],
+    /// The second derivatives of the last fold found, reused by the next fold search.
+    pub fold_jacobian: std::cell::Cell<Option<(f64, f64)>>,
 }
 
 /// One stage: the equilibrium under given ξ and its creep rate at the nodes.
@@ -236,7 +238,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
         self.with_shooting(t, nodes, xi, |m, field, s| {
             let p = self.spec.pressure.value(t);
             let eq = s.state(l0, p, self.grid)?;
-            let limit = s.limit_point_near(near, Some(l0))?;
+            let limit = s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?;
             // The least dissipation over the output grid, with ξ interpolated there.
             let f = &eq.fields;
             let mut xi_at = vec![1.0; self.width()];

@@ -366,6 +366,7 @@ pub fn history(
         spec,
         tol: problem.tolerance,
         grid: &grid,
+        fold_jacobian: Default::default(),
     }
     .run(progress))
 }

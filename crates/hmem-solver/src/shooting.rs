@@ -11,6 +11,8 @@
 
 use hmem_physics::MagnetTerm;
 
+use std::cell::Cell;
+
 use crate::error::SolverError;
 use crate::field::InternalField;
 use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
@@ -251,8 +253,27 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         near: Option<&LimitPoint>,
         stable: Option<f64>,
     ) -> Result<LimitPoint, SolverError> {
-        if let Some(found) = near.and_then(|n| self.limit_point_newton(n)) {
-            return Ok(found);
+        self.limit_point_tracked(near, stable, &Cell::new(None))
+    }
+
+    /// [`Self::limit_point_near`] keeping the second derivatives of the fold Newton
+    /// iteration in `jacobian` from one call to the next (a creep history's folds move
+    /// little between steps, so the last one's serve the next as a chord).
+    pub(crate) fn limit_point_tracked(
+        &self,
+        near: Option<&LimitPoint>,
+        stable: Option<f64>,
+        jacobian: &Cell<Option<(f64, f64)>>,
+    ) -> Result<LimitPoint, SolverError> {
+        if let Some(n) = near {
+            let kept = jacobian.take();
+            let found = self
+                .limit_point_newton(n, kept)
+                .or_else(|| kept.and_then(|_| self.limit_point_newton(n, None)));
+            if let Some((limit, j)) = found {
+                jacobian.set(Some(j));
+                return Ok(limit);
+            }
         }
         if let Some(found) = near.and_then(|n| self.limit_point_bracketed_near(n)) {
             return found;
@@ -264,9 +285,14 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
     /// previous time step's). The residuals are exact (one sensitivity shot); the second
     /// derivatives of r(1) in the Jacobian are differences of two more shots, taken once
     /// and kept (a chord method: an inexact Jacobian slows convergence, it does not bias
-    /// the root). `None` if it does not converge to a maximum of P(λ0) close to `near`;
-    /// the caller then falls back to bracketing.
-    fn limit_point_newton(&self, near: &LimitPoint) -> Option<LimitPoint> {
+    /// the root). `jacobian` is a kept pair (∂σ/∂λ0, ∂σ/∂P), if any. Returns the fold with
+    /// the pair used, or `None` if it does not converge to a maximum of P(λ0) close to
+    /// `near`; the caller then falls back to bracketing.
+    fn limit_point_newton(
+        &self,
+        near: &LimitPoint,
+        jacobian: Option<(f64, f64)>,
+    ) -> Option<(LimitPoint, (f64, f64))> {
         let k = self.k();
         let (mut l0, mut p) = (near.pole_stretch, near.pressure);
         if !(l0 > k && p > 0.0) {
@@ -274,7 +300,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         }
         let xtol = 1e-3 * self.tol.sqrt() * l0;
         let (dl, dp) = (1e-4 * (l0 - k), 1e-4 * p);
-        let mut second: Option<(f64, f64)> = None; // (∂σ/∂λ0, ∂σ/∂P), σ = ∂r(1)/∂λ0
+        let mut second = jacobian.filter(|j| j.0 < 0.0); // (∂σ/∂λ0, ∂σ/∂P), σ = ∂r(1)/∂λ0
         for _ in 0..8 {
             let (rim, s) = self.shot_sensitive(l0, p)?;
             let (f1, f2) = (rim.radius - k, s.radius_dl0);
@@ -305,14 +331,15 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
                 return None;
             }
             if step_l.abs() <= xtol && f1.abs() <= self.ftol() && self.newton_done(step_p, p) {
-                return Some(LimitPoint {
+                let limit = LimitPoint {
                     pressure: next_p,
                     pole_stretch: next_l,
                     pole_height: rim.pole_height
                         + step_l * s.pole_height_dl0
                         + step_p * s.pole_height_dp,
                     volume: rim.volume + step_l * s.volume_dl0 + step_p * s.volume_dp,
-                });
+                };
+                return Some((limit, (s_l, s_p)));
             }
             (l0, p) = (next_l, next_p);
         }
