@@ -11,7 +11,8 @@
 //!   `hmem-physics` in ξ (at the pole λ1 = λ2 = λ0 and ξ1 = ξ2 = ξ; s1 decreases with ξ).
 //!   That needs exactly one Maxwell branch, as in the paper; otherwise the ξ curve is empty;
 //! - profiles: the fields at t = 0, at an output time, or at the fold;
-//! - sweeps: the scene at t = 0 with the pressure (and field) replaced, one job per point.
+//! - sweeps: the scene at t = 0 with the pressure (and field) replaced, one equilibrium per
+//!   point (no limit point or error estimate: a sweep plots neither).
 
 use std::path::Path;
 
@@ -218,6 +219,25 @@ impl Plan {
     }
 }
 
+/// What a run produced: the scene's outcome, or for a sweep point its equilibrium alone.
+enum Solved {
+    Full(Box<Outcome>),
+    Point(Box<Equilibrium>),
+}
+
+impl Solved {
+    /// The equilibrium of a sweep point or of an equilibrium scene (`None` for a history).
+    fn equilibrium(&self) -> Option<&Equilibrium> {
+        match self {
+            Solved::Point(eq) => Some(eq),
+            Solved::Full(outcome) => match outcome.as_ref() {
+                Outcome::Equilibrium(report) => Some(&report.equilibrium),
+                Outcome::History(_) => None,
+            },
+        }
+    }
+}
+
 /// Where each panel's curves find their runs.
 enum Wiring {
     Lines(Vec<CurveRuns>),
@@ -265,8 +285,18 @@ pub fn compute(
         .iter()
         .map(|run| prepare(figure, scene_dir, &scenes, run, res))
         .collect::<Result<_, _>>()?;
-    let outcomes: Vec<Result<Outcome, SolverError>> =
-        jobs.par_iter().map(|job| job.run(&mut |_| {})).collect();
+    // A sweep point needs its equilibrium alone: no limit point, no error estimate.
+    let outcomes: Vec<Result<Solved, SolverError>> = jobs
+        .par_iter()
+        .zip(&plan.runs)
+        .map(|(job, run)| {
+            if run.scene.vary.equilibrium_only {
+                hmem_solver::equilibrium(&job.problem, None).map(|e| Solved::Point(Box::new(e)))
+            } else {
+                job.run(&mut |_| {}).map(|o| Solved::Full(Box::new(o)))
+            }
+        })
+        .collect();
 
     let mut panels = Vec::new();
     for (panel, wires) in figure.panels.iter().zip(&wiring) {
@@ -473,7 +503,7 @@ fn read_curve(
     curve: &Curve,
     runs: &CurveRuns,
     jobs: &[Job],
-    outcomes: &[Result<Outcome, SolverError>],
+    outcomes: &[Result<Solved, SolverError>],
 ) -> Result<Vec<Line>, FigureError> {
     let failed = |error: SolverError| FigureError::Solver {
         figure: figure.id.to_string(),
@@ -495,10 +525,10 @@ fn read_curve(
             };
             for &(p, i) in points {
                 match &outcomes[i] {
-                    Ok(Outcome::Equilibrium(report)) => {
-                        line.points.push((p, pole_value(&report.equilibrium, *y)));
-                    }
-                    Ok(Outcome::History(_)) => return Err(unsuitable("a sweep ran a history")),
+                    Ok(solved) => match solved.equilibrium() {
+                        Some(eq) => line.points.push((p, pole_value(eq, *y))),
+                        None => return Err(unsuitable("a sweep ran a history")),
+                    },
                     // Past the limit pressure: the curve ends.
                     Err(e) if no_equilibrium(e) => break,
                     Err(e) => return Err(failed(e.clone())),
@@ -507,7 +537,10 @@ fn read_curve(
             Ok(vec![line])
         }
         (series, CurveRuns::One(i)) => {
-            let outcome = outcomes[*i].as_ref().map_err(|e| failed(e.clone()))?;
+            let outcome = match outcomes[*i].as_ref().map_err(|e| failed(e.clone()))? {
+                Solved::Full(outcome) => outcome.as_ref(),
+                Solved::Point(_) => return Err(unsuitable("a curve read a sweep point")),
+            };
             match series {
                 Series::PoleHistory(q) => {
                     let Outcome::History(h) = outcome else {
@@ -530,7 +563,7 @@ fn read_curve(
 fn read_map(
     m: &MapSpec,
     runs: &[usize],
-    outcomes: &[Result<Outcome, SolverError>],
+    outcomes: &[Result<Solved, SolverError>],
     res: &Resolution,
 ) -> VolumeMap {
     let pressures = grid(m.pressures, res.sweep_points);
@@ -540,8 +573,11 @@ fn read_map(
     for (k, &i) in runs.iter().enumerate() {
         let (j, l) = (k / pressures.len(), k % pressures.len());
         match &outcomes[i] {
-            Ok(Outcome::Equilibrium(r)) => volume[j][l] = r.equilibrium.volume,
-            Ok(Outcome::History(_)) => {}
+            Ok(solved) => {
+                if let Some(eq) = solved.equilibrium() {
+                    volume[j][l] = eq.volume;
+                }
+            }
             Err(e) if no_equilibrium(e) => {}
             Err(e) => failed.push((pressures[l], fields[j], e.clone())),
         }
