@@ -110,9 +110,28 @@ fn invert_tangent<M: MagnetTerm>(
             };
         }
         // Newton converges quadratically here: after a step of relative size 1e-8 the
-        // error is at round-off, so the step is taken without another residual.
-        let done = if newton { 1e-8 } else { 1e-15 };
-        if (next - l1).abs() <= done * l1 {
+        // error is at round-off, so the step is taken without another residual, and the
+        // derivatives are carried to the new λ1 by Taylor (the first ones to O(step²), at
+        // round-off; the second ones change by O(step) = 1e-8 relative, which only enters
+        // the sensitivities) instead of another evaluation of the energy.
+        if newton && (next - l1).abs() <= 1e-8 * l1 {
+            let d = next - l1;
+            let energy = EnergyDerivs {
+                w: e.w + d * (e.d1 + 0.5 * d * e.d11),
+                d1: e.d1 + d * e.d11,
+                d2: e.d2 + d * e.d12,
+                dphi: e.dphi + d * e.d1phi,
+                ..e
+            };
+            return Some(Local {
+                l1: next,
+                l2,
+                cos,
+                sin,
+                energy,
+            });
+        }
+        if !newton && (next - l1).abs() <= 1e-15 * l1 {
             return Some(Local {
                 l1: next,
                 l2,
