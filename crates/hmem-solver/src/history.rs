@@ -139,6 +139,9 @@ pub(crate) struct Creep<'a, M: MagnetTerm> {
     pub grid: &'a [f64],
     /// The second derivatives of the last fold found, reused by the next fold search.
     pub fold_jacobian: std::cell::Cell<Option<(f64, f64)>>,
+    /// The last fold observed, where a stage that must bracket its equilibrium looks for
+    /// the current one.
+    pub last_fold: std::cell::Cell<Option<LimitPoint>>,
 }
 
 /// One stage: the equilibrium under given ξ and its creep rate at the nodes.
@@ -178,7 +181,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
             values: xi,
             width: self.width(),
         };
-        let s = Shooting::new(
+        let mut s = Shooting::new(
             Meridian {
                 membrane: &m,
                 field: &field,
@@ -186,6 +189,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
             },
             EQUILIBRIUM_TOL * self.tol,
         )?;
+        s.near_fold = self.last_fold.get();
         f(&m, &field, &s)
     }
 
@@ -239,6 +243,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
             let p = self.spec.pressure.value(t);
             let eq = s.state(l0, p, self.grid)?;
             let limit = s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?;
+            self.last_fold.set(Some(limit));
             // The least dissipation over the output grid, with ξ interpolated there.
             let f = &eq.fields;
             let mut xi_at = vec![1.0; self.width()];
@@ -263,7 +268,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
         stable: Option<f64>,
     ) -> Result<(Equilibrium, LimitPoint), SolverError> {
         self.with_shooting(t, nodes, xi, |_, _, s| {
-            let limit = s.limit_point_near(near, stable)?;
+            let limit = s.limit_point_tracked(near, stable, &self.fold_jacobian)?;
             Ok((
                 s.state(limit.pole_stretch, limit.pressure, self.grid)?,
                 limit,

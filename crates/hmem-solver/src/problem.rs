@@ -367,6 +367,7 @@ pub fn history(
         tol: problem.tolerance,
         grid: &grid,
         fold_jacobian: Default::default(),
+        last_fold: Default::default(),
     }
     .run(progress))
 }

@@ -31,6 +31,9 @@ pub struct Shooting<'a, M: MagnetTerm, F: InternalField> {
     pub tol: f64,
     /// Work counters, summed over every shot.
     pub stats: std::cell::Cell<Stats>,
+    /// A fold close to this problem's (a creep history's last), where a load-controlled
+    /// solve that needs the limit point for its bracket starts looking.
+    pub near_fold: Option<LimitPoint>,
 }
 
 impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
@@ -46,6 +49,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             meridian,
             tol,
             stats: Default::default(),
+            near_fold: None,
         })
     }
 
@@ -550,7 +554,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
         let lim = match limit {
             Some(l) => l,
             None => {
-                computed = self.limit_point_near(None, hint)?;
+                computed = self.limit_point_near(self.near_fold.as_ref(), hint)?;
                 &computed
             }
         };
@@ -572,6 +576,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
             meridian: self.meridian.clone(),
             tol: COARSE,
             stats: Default::default(),
+            near_fold: self.near_fold,
         };
         let l0 = coarse
             .pole_stretch_at(p, limit, Some(sphere))
