@@ -21,14 +21,28 @@ MU0 = 4e-7 * math.pi
 # Br = mu0 * M with M = 113.8 kA/m (the paper's Sec. 4.2, after Zhao et al. 2019).
 BR = round(MU0 * 113.8e3, 4)  # 0.1430 T
 
-# The fitted reading (see docs/reproduction.md, validation/paper/fit.json).
-READING = {
-    "model": "qu2024",      # magnetic energy (docs/scene.md `magnet.model`)
-    "remanence_sign": 1.0,  # +1: coupling = +Br Ba/(mu0 G); -1: field-direction convention flipped
-    "shear_modulus": 20e3,  # default G in Pa (the paper does not give it)
-    # Fig. 6 (COMSOL check): the G that makes the paper's "B* = 0.0354" under this reading
-    "fig06_shear_modulus": 51e3,
-}
+# The fitted reading (docs/reproduction.md; validation/paper/fit.py writes fit.json). One place.
+FIT_JSON = ROOT / "validation" / "paper" / "fit.json"
+
+
+def _reading() -> dict:
+    r = {
+        "model": "qu2024",            # magnetic energy (docs/scene.md `magnet.model`), kappa = Br Ba/(mu0 G)
+        "shear_modulus": 71.7e3,      # default G in Pa: fitted on Fig. 17 (the paper does not give it)
+        "remanence": BR,              # Br for Ba <= 0 (M = 113.8 kA/m as stated)
+        "remanence_plus": 1.176,      # effective Br for Ba > 0: the Ba > 0 results need an 8.2x coupling
+        "fig06_shear_modulus": 1.44e6,  # Fig. 6: B*^2 = Br Ba/(mu0 G) = 0.0354^2 with Br = 0.1133 T
+    }
+    if FIT_JSON.exists():
+        c = json.loads(FIT_JSON.read_text())["chosen"]
+        r["model"] = c["model"]
+        r["shear_modulus"] = float(f"{c['shear_modulus_Pa']:.3g}")
+        r["remanence_plus"] = round(c["remanence_plus_T"], 3)
+        r["fig06_shear_modulus"] = float(f"{c['fig06_shear_modulus_Pa']:.3g}")
+    return r
+
+
+READING = _reading()
 
 MATERIAL = [{"fraction": 0.5, "relaxation_time": 1.0}]  # G_alpha = G_beta = G/2, t* = t/tv
 DENSE = [float(t) for t in range(0, 41)]                 # t* = 0, 1, ..., 40 (time series)
@@ -39,16 +53,18 @@ def fmt(x: float) -> str:
     return f"{x:g}"
 
 
-def magnet(ba: float, br: float = BR) -> dict:
-    return {
-        "model": READING["model"],
-        "remanence": READING["remanence_sign"] * br,
-        "applied_field": ba,
-    }
+def magnet(ba: float, br: float | None = None) -> dict:
+    if br is None:
+        br = READING["remanence_plus"] if ba > 0 else READING["remanence"]
+    return {"model": READING["model"], "remanence": br, "applied_field": ba}
 
 
-def equilibrium(title, p, ba=None, k=1.0, G=None, br=BR):
-    s = {"title": title, "prestretch": k, "pressure": p}
+def field_note(ba) -> str:
+    return f" (effective Br = {fmt(READING['remanence_plus'])} T)" if ba is not None and ba > 0 else ""
+
+
+def equilibrium(title, p, ba=None, k=1.0, G=None, br=None):
+    s = {"title": title + field_note(ba if br is None else None), "prestretch": k, "pressure": p}
     s["material"] = {"maxwell": MATERIAL}
     if ba is not None:
         s["material"]["shear_modulus"] = G if G is not None else READING["shear_modulus"]
@@ -80,7 +96,7 @@ def scenes() -> dict[str, dict]:
     # base scene is one point; the README lists the pressure grid).
     S["fig06_base"] = equilibrium(
         "Fig. 6 (b): COMSOL check, Br = 0.1133 T, Ba = 0.02 T (B* = 0.0354), hyperelastic; "
-        "p* swept 0.215-0.300", 0.3, 0.02, G=READING["fig06_shear_modulus"], br=0.1133)
+        "p* swept 0.215–0.300", 0.3, 0.02, G=READING["fig06_shear_modulus"], br=0.1133)
     # Fig. 8: creep at the centre without field.
     for p in (0.8, 0.9, 1.0):
         S[f"fig08_p{p:.1f}"] = history(f"Fig. 8 (a–d): p* = {p:.1f}, Ba = 0", p)
@@ -134,7 +150,7 @@ def scenes() -> dict[str, dict]:
 # Sweep grids of the base scenes (the renderer reads them from the README).
 FIG06_PRESSURES = [round(0.215 + 0.0085 * i, 4) for i in range(11)]  # 0.215 ... 0.300
 FIG19_PRESSURES = [round(0.1 + 0.05 * i, 2) for i in range(19)]      # 0.10 ... 1.00
-FIG19_FIELDS = [round(-0.3 + 0.05 * i, 2) for i in range(13)]        # -0.30 ... 0.30 T
+FIG19_FIELDS = [round(-0.1 + 0.02 * i, 2) for i in range(11)]        # -0.10 ... 0.10 T
 
 
 def split_title(title: str) -> tuple[str, str, str]:
@@ -156,7 +172,7 @@ def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     S = scenes()
     for name, s in S.items():
-        (OUT / f"{name}.json").write_text(json.dumps(s, indent=2) + "\n")
+        (OUT / f"{name}.json").write_text(json.dumps(s, indent=2, ensure_ascii=False) + "\n")
     readme = OUT / "README.md"
     text = readme.read_text()
     start, end = "<!-- scene table: begin -->", "<!-- scene table: end -->"
