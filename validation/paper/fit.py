@@ -415,7 +415,7 @@ def verdict_rel(x, q, close=0.2, good=0.05):
     return f"{word} ({rel:+.1%})"
 
 
-def verdict_point(ip, want, good=0.015, close=0.05):
+def verdict_point(ip, want, good=0.01, close=0.05):
     """Reproduced if the paper's point lies in the region where hmem's curves cross (the hull of
     the pairwise crossings and the least-spread point, widened by `good`); otherwise by the
     distance to the least-spread point."""
