@@ -144,13 +144,17 @@ def scenes() -> dict[str, dict]:
     S["fig19_base"] = equilibrium(
         "Fig. 19: volume over (p*, Ba), hyperelastic; base point p* = 0.6, Ba = 0 T "
         "(sweep in the README)", 0.6, 0.0)
+    # The Ba > 0 half of the map takes its remanence from this one (as every Ba > 0 scene).
+    S["fig19_base_plus"] = equilibrium(
+        "Fig. 19: volume over (p*, Ba > 0), hyperelastic; base point p* = 0.6, Ba = 0.1 T "
+        "(sweep in the README)", 0.6, 0.1)
     return S
 
 
 # Sweep grids of the base scenes (the renderer reads them from the README).
 FIG06_PRESSURES = [round(0.215 + 0.0085 * i, 4) for i in range(11)]  # 0.215 ... 0.300
-FIG19_PRESSURES = [round(0.1 + 0.05 * i, 2) for i in range(19)]      # 0.10 ... 1.00
-FIG19_FIELDS = [round(-0.1 + 0.02 * i, 2) for i in range(11)]        # -0.10 ... 0.10 T
+FIG19_PRESSURES = [round(0.1 + 0.025 * i, 3) for i in range(37)]     # 0.10 ... 1.00
+FIG19_FIELDS = [round(-0.1 + 0.005 * i, 3) for i in range(41)]       # -0.10 ... 0.10 T
 
 
 def split_title(title: str) -> tuple[str, str, str]:

@@ -135,8 +135,21 @@ pub struct Curve {
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapSpec {
     pub scene: &'static str,
+    /// The base scene for B_applied > 0, if it differs (the paper's Ba > 0 results need
+    /// another remanence, docs/reproduction.md).
+    pub scene_positive: Option<&'static str>,
     pub pressures: Range,
     pub fields: Range,
+}
+
+impl MapSpec {
+    /// The base scene of a point with applied field `b`.
+    pub fn scene_for(&self, b: f64) -> &'static str {
+        match self.scene_positive {
+            Some(plus) if b > 0.0 => plus,
+            _ => self.scene,
+        }
+    }
 }
 
 /// What a panel holds.
@@ -180,7 +193,12 @@ impl Figure {
             };
             match &p.content {
                 Content::Lines(curves) => curves.iter().for_each(|c| add(c.scene.file)),
-                Content::VolumeMap(m) => add(m.scene),
+                Content::VolumeMap(m) => {
+                    add(m.scene);
+                    if let Some(plus) = m.scene_positive {
+                        add(plus);
+                    }
+                }
             }
         }
         files
@@ -569,7 +587,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig19",
             caption: "Figure 19. Contours of the enclosed volume V / R₀³ over (p*, B_applied), \
-                      hyperelastic (t* = 0), Br = 0.143 T, G = 20 kPa.",
+                      hyperelastic (t* = 0), qu2024, G = 71.7 kPa, Br = 0.143 T for Ba ≤ 0 and \
+                      the effective 1.176 T for Ba > 0 (docs/reproduction.md).",
             columns: 1,
             panels: vec![Panel {
                 label: "",
@@ -578,15 +597,16 @@ pub fn figures() -> Vec<Figure> {
                 y: AppliedField,
                 content: Content::VolumeMap(MapSpec {
                     scene: "fig19_base.json",
+                    scene_positive: Some("fig19_base_plus.json"),
                     pressures: Range {
                         start: 0.1,
                         end: 1.0,
-                        points: 19,
+                        points: 37,
                     },
                     fields: Range {
-                        start: -0.3,
-                        end: 0.3,
-                        points: 13,
+                        start: -0.1,
+                        end: 0.1,
+                        points: 41,
                     },
                 }),
             }],
@@ -594,7 +614,7 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "models",
             caption: "The three magnetic energies on one scene (not in the paper): pole deflection z* \
-                      against p* at t* = 0 for B_applied = −0.02, 0, 0.02 T (Br = 0.143 T, G = 20 kPa): \
+                      against p* at t* = 0 for B_applied = −0.02, 0, 0.02 T (Br = 0.143 T, G = 71.7 kPa): \
                       (a) qu2024, the paper's printed (κ/2)λ₃², (b) zhao2019, −m λ₃ cos φ, \
                       (c) yan2023, −m cos φ. They disagree in the sign of the field's effect.",
             columns: 3,

@@ -372,7 +372,7 @@ fn wire_map(plan: &mut Plan, m: &MapSpec, res: &Resolution) -> Vec<usize> {
     for b in grid(m.fields, res.sweep_points) {
         for p in grid(m.pressures, res.sweep_points) {
             runs.push(plan.push(SceneRef::with(
-                m.scene,
+                m.scene_for(b),
                 Variation {
                     applied_field: Some(b),
                     pressure: Some(p),

@@ -41,13 +41,11 @@ fn a_small_figure_is_written_as_png_and_svg() {
 
 #[test]
 fn a_volume_map_with_missing_points_is_drawn() {
-    // The Fig. 19 base scene, with a pressure range reaching past the limit pressure.
+    // The Fig. 19 base scenes, with a pressure range reaching past the limit pressure.
     let dir = tempfile::tempdir().unwrap();
-    fs::copy(
-        scene_dir().join("fig19_base.json"),
-        dir.path().join("fig19_base.json"),
-    )
-    .unwrap();
+    for file in ["fig19_base.json", "fig19_base_plus.json"] {
+        fs::copy(scene_dir().join(file), dir.path().join(file)).unwrap();
+    }
     let mut fig = figure("fig19").unwrap();
     if let hmem_figures::catalog::Content::VolumeMap(m) = &mut fig.panels[0].content {
         m.pressures.end = 2.2;
@@ -93,7 +91,9 @@ fn a_missing_or_invalid_scene_is_an_input_error() {
     );
 
     // A sweep over the applied field needs a magnet in tesla.
-    fs::write(empty.path().join("fig19_base.json"), r#"{"pressure": 0.3}"#).unwrap();
+    for file in ["fig19_base.json", "fig19_base_plus.json"] {
+        fs::write(empty.path().join(file), r#"{"pressure": 0.3}"#).unwrap();
+    }
     let e = compute(
         &figure("fig19").unwrap(),
         empty.path(),
