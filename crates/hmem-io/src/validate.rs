@@ -106,6 +106,16 @@ impl Scene {
             }
             None => None,
         };
+        if let (Some(m), Some(spec)) = (&magnet, &self.magnet) {
+            let values: Vec<f64> = match &history {
+                Some(h) => h
+                    .coupling
+                    .as_ref()
+                    .map_or(vec![m.coupling], |c| c.values().collect()),
+                None => vec![m.coupling],
+            };
+            convex(m.model, &values, spec, &material, history.is_some())?;
+        }
         Ok(Job {
             problem: Problem {
                 prestretch,
@@ -302,6 +312,47 @@ fn magnet(
         }
     };
     Ok((Magnet { model, coupling }, None))
+}
+
+/// The qu2024 term (κ/2) λ3² with κ < 0 takes thickness stiffness from the membrane: at
+/// modulus g the energy stays convex in λ1 (W_λ1λ1 = g + 3(g + κ) λ1⁻⁴ λ2⁻² > 0, which the
+/// local inversion needs) as long as κ ≥ −g. g is 1 at t = 0 and falls to the spring's
+/// fraction as the branches relax, so a history needs κ ≥ −Gα/G at all times.
+fn convex(
+    model: MagnetModel,
+    couplings: &[f64],
+    spec: &MagnetSpec,
+    material: &Material,
+    history: bool,
+) -> Result<(), IoError> {
+    if model != MagnetModel::Qu2024 {
+        return Ok(());
+    }
+    let (floor, why) = if history {
+        (
+            -material.spring_modulus(),
+            "the relaxing membrane's modulus falls to the spring's, Ga/G",
+        )
+    } else {
+        (-1.0, "the membrane's modulus is 1")
+    };
+    let Some(i) = couplings.iter().position(|&k| k < floor) else {
+        return Ok(());
+    };
+    let path = match (&spec.coupling, spec.coupling.is_some()) {
+        (Some(Loading::Program(_)), _) => format!("magnet.coupling[{i}][1]"),
+        (_, true) => "magnet.coupling".to_string(),
+        (_, false) => "magnet.applied_field".to_string(),
+    };
+    Err(IoError::scene(
+        path,
+        format!(
+            "qu2024 coupling κ = {:.4} must be at least {floor} ({why}): below it the energy \
+             (κ/2)λ3² removes the thickness stiffness and is not convex in λ1, and the \
+             membrane has no well-defined equilibrium",
+            couplings[i]
+        ),
+    ))
 }
 
 fn positive(path: &str, what: &str, value: f64) -> Result<f64, IoError> {

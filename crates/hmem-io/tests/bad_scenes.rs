@@ -566,3 +566,49 @@ fn a_file_error_names_the_file_then_the_path() {
         "{e}"
     );
 }
+
+#[test]
+fn a_qu2024_coupling_that_makes_the_energy_non_convex_is_refused() {
+    // Hyperelastic: modulus 1, so κ ≥ −1.
+    assert_error(
+        r#"{"pressure": 0.5, "magnet": {"model": "qu2024", "coupling": -1.2}}"#,
+        "magnet.coupling",
+        "must be at least -1",
+    );
+    assert!(
+        parse_scene(r#"{"pressure": 0.5, "magnet": {"model": "qu2024", "coupling": -0.9}}"#)
+            .and_then(|s| s.to_problem())
+            .is_ok()
+    );
+    // A history relaxes to the spring (Ga/G = 0.5): κ ≥ −0.5 at all times.
+    let creep = r#"{"pressure": 0.5, "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": 1}]},
+                    "magnet": {"model": "qu2024", "coupling": COUPLING}, "time": {"end": 10}}"#;
+    assert_error(
+        &creep.replace("COUPLING", "-0.6"),
+        "magnet.coupling",
+        "must be at least -0.5",
+    );
+    assert_error(
+        &creep.replace("COUPLING", "[[0, 0], [5, -0.4], [6, -0.7]]"),
+        "magnet.coupling[2][1]",
+        "κ = -0.7000",
+    );
+    assert!(
+        parse_scene(&creep.replace("COUPLING", "-0.45"))
+            .and_then(|s| s.to_job())
+            .is_ok()
+    );
+    // Given in tesla, the field is at fault: Br Ba/(μ0 G) = 0.143 (−0.3)/(μ0 · 20 kPa) = −1.7.
+    assert_error(
+        r#"{"pressure": 0.5, "material": {"shear_modulus": 2e4},
+            "magnet": {"model": "qu2024", "remanence": 0.143, "applied_field": -0.3}}"#,
+        "magnet.applied_field",
+        "not convex in λ1",
+    );
+    // The other models have no such floor.
+    assert!(
+        parse_scene(r#"{"pressure": 0.5, "magnet": {"model": "zhao2019", "coupling": -1.2}}"#)
+            .and_then(|s| s.to_problem())
+            .is_ok()
+    );
+}
