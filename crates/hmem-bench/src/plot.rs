@@ -99,7 +99,7 @@ where
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc("wall time per solve (s)")
+        .x_desc("wall time per run (s), median")
         .y_desc("relative error")
         .x_label_formatter(&decade_label)
         .y_label_formatter(&decade_label)
