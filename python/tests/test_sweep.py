@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 
@@ -63,8 +64,12 @@ def test_sweep_releases_the_gil():
     t = threading.Thread(target=ticker)
     t.start()
     try:
+        # Enough work to span many ticks however fast the solver gets: four creep histories
+        # at a tight tolerance (about 0.2 s each when this was written).
+        scene = json.loads((SCENES / "creep_p10.json").read_text())
+        scene["tolerance"] = 1e-8
         start = time.perf_counter()
-        hmem.sweep([SCENES / "creep_p10.json"] * 2, threads=2)
+        hmem.sweep([scene] * 4, threads=2)
         end = time.perf_counter()
     finally:
         stop.set()
