@@ -409,7 +409,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig10",
             caption: "Figure 10. Evolution of (a) λ₁, (b) ξ, (c) σ₁*, (d) z* at the centre of the \
-                      membrane under different B_applied (p* = 0.6).",
+                      membrane under different B_applied (p* = 0.6). \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: pole_history(
                 &POLE_PANELS,
@@ -424,7 +425,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig11",
             caption: "Figure 11. Hyperelastic deformation (t* = 0) under different B_applied (p* = 0.6) \
-                      along the reference radius r*: (a) λ₁, (b) λ₂, (c) σ₁*, (d) σ₂*.",
+                      along the reference radius r*: (a) λ₁, (b) λ₂, (c) σ₁*, (d) σ₂*. \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: [
                 ("(a)", Lambda1),
@@ -439,7 +441,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig12",
             caption: "Figure 12. The shape of the membrane at several t* under p* = 0.6, \
-                      B_applied = 0.1 T.",
+                      B_applied = 0.1 T. \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 1,
             panels: vec![at_outputs(
                 "",
@@ -452,7 +455,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig13",
             caption: "Figure 13. The hoop stress σ₂* along r* at t* = 0 under p* = 0.8: (a) k = 1, \
-                      (b) k = 1.1.",
+                      (b) k = 1.1. \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: vec![
                 profiles("(a)", "p* = 0.8, k = 1", ReferenceRadius, Sigma2, FIG13A),
@@ -462,7 +466,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig14",
             caption: "Figure 14. σ₁* and σ₂* along r* at t* = 0 under p* = 0.8 and G = 300 kPa: (a) σ₁*, \
-                      (b) σ₂* for k = 1; (c) σ₁*, (d) σ₂* for k = 1.1.",
+                      (b) σ₂* for k = 1; (c) σ₁*, (d) σ₂* for k = 1.1. \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: vec![
                 profiles(
@@ -498,7 +503,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig15",
             caption: "Figure 15. (a) The height z* and (b) the angle φ of the meridian against the \
-                      deformed radius under p* = 0.8, B_applied = 0.1 T at t* = 0, 2, 5, 10 and 40.",
+                      deformed radius under p* = 0.8, B_applied = 0.1 T at t* = 0, 2, 5, 10 and 40. \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: vec![
                 at_outputs(
@@ -520,7 +526,8 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig16",
             caption: "Figure 16. Evolution of (a) λ₁, (b) ξ, (c) σ₁*, (d) z* at the centre of the \
-                      membrane under different B_applied along +z (p* = 0.9).",
+                      membrane under different B_applied along +z (p* = 0.9). \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: pole_history(
                 &POLE_PANELS,
@@ -553,7 +560,8 @@ pub fn figures() -> Vec<Figure> {
             id: "fig18",
             caption: "Figure 18. (a) λ₁, (b) z*, (c) σ₁* at the centre of the membrane against t*, and \
                       (d) its shape at t* = 40, under different B_applied (p* = 0.8): a field along +z \
-                      enhances the inflation, a reversed one suppresses it.",
+                      enhances the inflation, a reversed one suppresses it. \
+                      Ba > 0: the effective remanence fitted in docs/reproduction.md.",
             columns: 2,
             panels: {
                 let mut panels = pole_history(
