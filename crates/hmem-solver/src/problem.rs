@@ -143,19 +143,51 @@ pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, 
 /// The limit point of the problem's equilibrium curve alone (its control is ignored).
 pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
     with_membrane!(problem, m => {
-        let field = Unrelaxed {
-            len: m.material.n_internal(),
-        };
-        Shooting::new(
-            Meridian {
-                membrane: &m,
-                field: &field,
-                prestretch: problem.prestretch,
-            },
-            problem.tolerance,
-        )?
-        .limit_point()
+        with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
     })
+}
+
+/// Runs `f` with the shooting solver of `problem` at t = 0 (ξ ≡ 1) at tolerance `tol`.
+fn with_shooting<M: MagnetTerm, R>(
+    problem: &Problem,
+    m: &Membrane<M>,
+    tol: f64,
+    f: impl FnOnce(&Shooting<'_, M, Unrelaxed>) -> Result<R, SolverError>,
+) -> Result<R, SolverError> {
+    let field = Unrelaxed {
+        len: m.material.n_internal(),
+    };
+    let s = Shooting::new(
+        Meridian {
+            membrane: m,
+            field: &field,
+            prestretch: problem.prestretch,
+        },
+        tol,
+    )?;
+    f(&s)
+}
+
+/// The equilibrium under `control` on `grid`: under load control the stable branch (its
+/// mirror image for P < 0), below `limit` if it is known; under displacement control any
+/// point of the curve.
+fn controlled<M: MagnetTerm>(
+    s: &Shooting<'_, M, Unrelaxed>,
+    control: Control,
+    limit: Option<&LimitPoint>,
+    hint: Option<f64>,
+    grid: &[f64],
+) -> Result<Equilibrium, SolverError> {
+    match control {
+        Control::Pressure(p) => {
+            let eq = s.equilibrium_at(p.abs(), limit, hint, grid)?;
+            Ok(if p < 0.0 { eq.mirrored() } else { eq })
+        }
+        Control::PoleStretch(l0) => {
+            let p = s.pressure_at(l0, None)?;
+            s.state(l0, p, grid)
+        }
+    }
 }
 
 /// The equilibrium by the paper's procedure ([`crate::paper`]): secant shooting with RK4 on a
@@ -198,32 +230,14 @@ fn equilibrium_with<M: MagnetTerm>(
     m: &Membrane<M>,
     hint: Option<f64>,
 ) -> Result<Equilibrium, SolverError> {
-    let field = Unrelaxed {
-        len: m.material.n_internal(),
-    };
-    let s = Shooting::new(
-        Meridian {
-            membrane: m,
-            field: &field,
-            prestretch: problem.prestretch,
-        },
-        problem.tolerance,
-    )?;
     let grid = if problem.output_points == 0 {
         Vec::new()
     } else {
         uniform_grid(problem.output_points)
     };
-    match problem.control {
-        Control::Pressure(p) => {
-            let eq = s.equilibrium_at(p.abs(), None, hint, &grid)?;
-            Ok(if p < 0.0 { eq.mirrored() } else { eq })
-        }
-        Control::PoleStretch(l0) => {
-            let p = s.pressure_at(l0, None)?;
-            s.state(l0, p, &grid)
-        }
-    }
+    with_shooting(problem, m, problem.tolerance, |s| {
+        controlled(s, problem.control, None, hint, &grid)
+    })
 }
 
 /// Traces the equilibrium curve with `n` points from the flat state to `overshoot` times the
@@ -238,29 +252,11 @@ fn solve_at<M: MagnetTerm>(
     tol: f64,
     grid: &[f64],
 ) -> Result<(Equilibrium, LimitPoint, Stats), SolverError> {
-    let field = Unrelaxed {
-        len: m.material.n_internal(),
-    };
-    let s = Shooting::new(
-        Meridian {
-            membrane: m,
-            field: &field,
-            prestretch: problem.prestretch,
-        },
-        tol,
-    )?;
-    let limit = s.limit_point()?;
-    let eq = match problem.control {
-        Control::Pressure(p) => {
-            let eq = s.equilibrium_at(p.abs(), Some(&limit), None, grid)?;
-            if p < 0.0 { eq.mirrored() } else { eq }
-        }
-        Control::PoleStretch(l0) => {
-            let p = s.pressure_at(l0, None)?;
-            s.state(l0, p, grid)?
-        }
-    };
-    Ok((eq, limit, s.stats.get()))
+    with_shooting(problem, m, tol, |s| {
+        let limit = s.limit_point()?;
+        let eq = controlled(s, problem.control, Some(&limit), None, grid)?;
+        Ok((eq, limit, s.stats.get()))
+    })
 }
 
 fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Report, SolverError> {
@@ -294,19 +290,18 @@ fn curve_with<M: MagnetTerm>(
     n: usize,
     overshoot: f64,
 ) -> Result<Curve, SolverError> {
-    let field = Unrelaxed {
-        len: m.material.n_internal(),
-    };
-    let s = Shooting::new(
-        Meridian {
-            membrane: m,
-            field: &field,
-            prestretch: problem.prestretch,
-        },
-        problem.tolerance,
-    )?;
+    with_shooting(problem, m, problem.tolerance, |s| {
+        curve_on(s, problem.prestretch, n, overshoot)
+    })
+}
+
+fn curve_on<M: MagnetTerm>(
+    s: &Shooting<'_, M, Unrelaxed>,
+    k: f64,
+    n: usize,
+    overshoot: f64,
+) -> Result<Curve, SolverError> {
     let limit = s.limit_point()?;
-    let k = problem.prestretch;
     let end = k + overshoot * (limit.pole_stretch - k);
     let mut points = vec![CurvePoint {
         pole_stretch: k,
