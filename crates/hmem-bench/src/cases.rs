@@ -117,31 +117,27 @@ pub fn equilibrium_field(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case>
     );
     for &tol in &l.tolerances {
         let pr = at(tol);
-        let t = measure(l.budget, || equilibrium(&pr, None).map(|e| e.pole_height));
-        let value = t.value.unwrap_or(f64::NAN);
-        let point = case.push(
+        timed(
+            &mut case,
+            l,
             "hmem",
             format!("tol {tol:.0e}"),
-            value,
-            t.seconds,
-            t.repeats,
+            log,
+            || equilibrium(&pr, None).map(|e| e.pole_height),
+            scalar,
         );
-        log(&line("equilibrium_field", point));
     }
     let pr = at(1e-10);
     for &n in &l.radial_steps {
-        let t = measure(l.budget, || {
-            equilibrium_qu2024(&pr, n, None).map(|e| e.pole_height)
-        });
-        let value = t.value.unwrap_or(f64::NAN);
-        let point = case.push(
+        timed(
+            &mut case,
+            l,
             "qu2024",
             format!("{n} radial steps"),
-            value,
-            t.seconds,
-            t.repeats,
+            log,
+            || equilibrium_qu2024(&pr, n, None).map(|e| e.pole_height),
+            scalar,
         );
-        log(&line("equilibrium_field", point));
     }
     Ok(case)
 }
@@ -160,16 +156,15 @@ pub fn limit_pressure(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
     );
     for &tol in &l.tolerances {
         let pr = at(tol);
-        let t = measure(l.budget, || limit_point(&pr).map(|lp| lp.pressure));
-        let value = t.value.unwrap_or(f64::NAN);
-        let point = case.push(
+        timed(
+            &mut case,
+            l,
             "hmem",
             format!("tol {tol:.0e}"),
-            value,
-            t.seconds,
-            t.repeats,
+            log,
+            || limit_point(&pr).map(|lp| lp.pressure),
+            scalar,
         );
-        log(&line("limit_pressure", point));
     }
     Ok(case)
 }
@@ -230,27 +225,31 @@ pub fn creep(
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
     for &tol in &l.tolerances {
-        let t = measure(l.budget, || run(tol, Method::Adaptive));
-        let value = t.value.unwrap_or(f64::NAN);
-        let point = case.push(
+        timed(
+            &mut case,
+            l,
             "hmem",
             format!("tol {tol:.0e}"),
-            value,
-            t.seconds,
-            t.repeats,
+            log,
+            || run(tol, Method::Adaptive),
+            scalar,
         );
-        log(&line(name, point));
     }
     for &(dt, n) in &l.time_steps {
         let method = Method::Qu2024 {
             time_step: dt,
             radial_steps: n,
         };
-        let t = measure(l.budget, || run(1e-10, method));
-        let value = t.value.unwrap_or(f64::NAN);
         let setting = format!("dt {dt}, {n} radial steps");
-        let point = case.push("qu2024", setting, value, t.seconds, t.repeats);
-        log(&line(name, point));
+        timed(
+            &mut case,
+            l,
+            "qu2024",
+            setting,
+            log,
+            || run(1e-10, method),
+            scalar,
+        );
     }
     Ok(case)
 }
@@ -299,36 +298,62 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
             Err(_) => f64::INFINITY,
         }
     };
+    // The value shown is the corner volume; the error is the worst over the grid.
+    let read = |vs: &Result<Vec<f64>>| {
+        let corner = vs.as_ref().map_or(f64::NAN, |v| v[v.len() - 1]);
+        (corner, Some(worst(vs)))
+    };
     for &tol in &l.tolerances {
-        let t = measure(l.budget, || volumes(SweepMethod::Adaptive, tol));
-        let value = t.value.as_ref().map_or(f64::NAN, |v| v[v.len() - 1]);
-        let err = worst(&t.value);
-        let point = case.push(
+        let run = || volumes(SweepMethod::Adaptive, tol);
+        timed(
+            &mut case,
+            l,
             "hmem",
             format!("tol {tol:.0e}"),
-            value,
-            t.seconds,
-            t.repeats,
+            log,
+            run,
+            read,
         );
-        point.error = err;
-        log(&line("sweep", point));
     }
     for &m in &l.sweep_radial_steps {
-        let method = SweepMethod::Qu2024 { radial_steps: m };
-        let t = measure(l.budget, || volumes(method, 1e-10));
-        let value = t.value.as_ref().map_or(f64::NAN, |v| v[v.len() - 1]);
-        let err = worst(&t.value);
-        let point = case.push(
+        let run = || volumes(SweepMethod::Qu2024 { radial_steps: m }, 1e-10);
+        timed(
+            &mut case,
+            l,
             "qu2024",
             format!("{m} radial steps"),
-            value,
-            t.seconds,
-            t.repeats,
+            log,
+            run,
+            read,
         );
-        point.error = err;
-        log(&line("sweep", point));
     }
     Ok(case)
+}
+
+/// Times `run` within the ladders' budget and adds its point to `case`; `read` gives the
+/// reported value of the last result and, if it is not the value's own, its error.
+fn timed<T>(
+    case: &mut Case,
+    l: &Ladders,
+    method: &str,
+    setting: String,
+    log: &mut dyn FnMut(&str),
+    run: impl FnMut() -> T,
+    read: impl Fn(&T) -> (f64, Option<f64>),
+) {
+    let t = measure(l.budget, run);
+    let (value, error) = read(&t.value);
+    let name = case.name.clone();
+    let point = case.push(method, setting, value, t.seconds, t.repeats);
+    if let Some(e) = error {
+        point.error = e;
+    }
+    log(&line(&name, point));
+}
+
+/// A scalar result; a failed run reports NaN (an infinite error).
+fn scalar<E>(r: &std::result::Result<f64, E>) -> (f64, Option<f64>) {
+    (r.as_ref().copied().unwrap_or(f64::NAN), None)
 }
 
 fn rayon_threads() -> usize {
