@@ -54,6 +54,19 @@ fn increasing(values: &[f64]) -> bool {
 
 const POLE: [&str; 4] = ["λ1", "ξ", "σ1", "z"];
 
+/// Fig. 11's σ2 curves for 0.02, 0.06 and 0.1 T and their pairwise crossings.
+fn hoop_stress_crossings(v: &FigureValues) -> ([&Line; 3], [f64; 3]) {
+    let sigma2 = |label: &str| line(v, 3, label);
+    let (a, b, c) = (
+        sigma2("B_applied = 0.02 T"),
+        sigma2("B_applied = 0.06 T"),
+        sigma2("B_applied = 0.1 T"),
+    );
+    let crossings =
+        [crossing(a, b), crossing(b, c), crossing(a, c)].map(|x| x.expect("σ2 curves cross"));
+    ([a, b, c], crossings)
+}
+
 #[test]
 fn fig05_the_papers_procedure_converges_in_the_time_step() {
     let v = quick("fig05");
@@ -178,14 +191,7 @@ fn fig10_pole_quantities_grow_with_the_field_and_settle() {
 #[test]
 fn fig11_hoop_stresses_cross_near_one_point_and_go_compressive_at_the_rim() {
     let v = quick("fig11");
-    let sigma2 = |label: &str| line(&v, 3, label);
-    let (a, b, c) = (
-        sigma2("B_applied = 0.02 T"),
-        sigma2("B_applied = 0.06 T"),
-        sigma2("B_applied = 0.1 T"),
-    );
-    let crossings =
-        [crossing(a, b), crossing(b, c), crossing(a, c)].map(|x| x.expect("σ2 curves cross"));
+    let ([a, _, c], crossings) = hoop_stress_crossings(&v);
     // They cross in the middle of the radius (the paper: all at r* = 0.550; here the pairwise
     // crossings spread over about 0.3–0.5, see the ignored test below).
     for x in crossings {
@@ -207,14 +213,7 @@ fn fig11_hoop_stresses_cross_near_one_point_and_go_compressive_at_the_rim() {
 #[test]
 fn fig11_the_papers_intersection_point_lies_where_the_hoop_stress_curves_cross() {
     let v = quick("fig11");
-    let sigma2 = |label: &str| line(&v, 3, label);
-    let (a, b, c) = (
-        sigma2("B_applied = 0.02 T"),
-        sigma2("B_applied = 0.06 T"),
-        sigma2("B_applied = 0.1 T"),
-    );
-    let crossings =
-        [crossing(a, b), crossing(b, c), crossing(a, c)].map(|x| x.expect("σ2 curves cross"));
+    let ([_, _, c], crossings) = hoop_stress_crossings(&v);
     // At finite coupling three curves need not meet in one point; the paper's r*_ip = 0.550
     // lies in the region of the pairwise crossings (docs/reproduction.md: R 0.474–0.574).
     let lo = crossings.iter().copied().fold(f64::INFINITY, f64::min);
