@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -355,6 +356,24 @@ fn tick(v: &f64) -> String {
     short(*v)
 }
 
+/// The chart of one panel: its caption, margins and label areas, on `x` × `y`.
+fn panel_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    panel: &PanelValues,
+    k: Scale,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    ChartBuilder::on(area)
+        .margin(k.px(12.0))
+        .margin_right(k.px(24.0))
+        .caption(panel_caption(panel), k.font(18.0))
+        .x_label_area_size(k.px(44.0))
+        .y_label_area_size(k.px(64.0))
+        .build_cartesian_2d(x, y)
+        .drawn()
+}
+
 fn draw_lines<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &PanelValues,
@@ -383,14 +402,7 @@ fn draw_lines<DB: DrawingBackend>(
     } else {
         None
     };
-    let mut chart = ChartBuilder::on(area)
-        .margin(k.px(12.0))
-        .margin_right(k.px(24.0))
-        .caption(panel_caption(panel), k.font(18.0))
-        .x_label_area_size(k.px(44.0))
-        .y_label_area_size(k.px(64.0))
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .drawn()?;
+    let mut chart = panel_chart(area, panel, k, x0..x1, y0..y1)?;
     chart
         .configure_mesh()
         .x_desc(panel.x.label())
@@ -514,14 +526,7 @@ fn draw_map<DB: DrawingBackend>(
     let ey = edges(&map.fields);
     let (x0, x1) = (ex[0], ex[ex.len() - 1]);
     let (y0, y1) = (ey[0], ey[ey.len() - 1]);
-    let mut chart = ChartBuilder::on(&main)
-        .margin(k.px(12.0))
-        .margin_right(k.px(24.0))
-        .caption(panel_caption(panel), k.font(18.0))
-        .x_label_area_size(k.px(44.0))
-        .y_label_area_size(k.px(64.0))
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .drawn()?;
+    let mut chart = panel_chart(&main, panel, k, x0..x1, y0..y1)?;
     chart
         .configure_mesh()
         .disable_mesh()
