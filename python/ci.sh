@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Python bindings (crates/hmem-py, issue 6) from a clean clone: a venv under
+# The Python bindings (crates/hmem-py) from a clean clone: a venv under
 # target/py-venv with the machine's python3, the pinned tools of python/requirements-ci.txt,
 # the `hmem` command (the tests compare against it), the hmem wheel built by maturin and
 # installed into the venv, then pytest on python/tests. Exits non-zero on any failure,

@@ -31,7 +31,7 @@ sys.path.insert(0, str(HERE))
 # A point whose first solve takes longer than this is not repeated.
 SINGLE_RUN_SECONDS = 20.0
 
-# Case definitions (non-dimensional, notes/model.md).  k = 1 everywhere; one Maxwell branch
+# Case definitions (non-dimensional, docs/model.md).  k = 1 everywhere; one Maxwell branch
 # of fraction 0.5 and relaxation time 1 for the creep cases (ga = gb = 0.5).
 K = 1.0
 MAXWELL = ((0.5, 1.0),)

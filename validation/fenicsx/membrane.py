@@ -1,4 +1,4 @@
-"""Axisymmetric hard-magnetic elastomer membrane (notes/model.md sections 2-6) in DOLFINx.
+"""Axisymmetric hard-magnetic elastomer membrane (docs/model.md sections 2-6) in DOLFINx.
 
 Unknowns on the reference interval R in [0, 1]:  u = r/R (hoop stretch) and z, both
 Lagrange P``degree`` (default P4).  Energy per reference volume / G

@@ -5,7 +5,7 @@ validation/paper/fit.json.
     target/py-venv/bin/python validation/paper/fit.py            (about 4 min on 2 threads)
 
 The paper prints W_mag = (kappa/2) lambda3^2 with kappa = B*^2 and does not give its default G
-nor the exact definition of B* (shared/notes/model.md sections 3 and 7). Every reading below is
+nor the exact definition of B* (docs/model.md sections 3 and 7). Every reading below is
 a law c(Ba, G) for hmem's non-dimensional `coupling`; all runs are non-dimensional, so G enters
 only through c. Quoted instability times depend on G only through c(Ba, G): the fit scans G.
 

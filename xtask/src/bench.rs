@@ -1,4 +1,4 @@
-//! `cargo xtask bench`: the work–precision benchmark (issue 5). FEniCSx's timings come from
+//! `cargo xtask bench`: the work–precision benchmark. FEniCSx's timings come from
 //! `validation/fenicsx/bench.py` in the validation venv; hmem's and the paper's method's
 //! from the release binary `hmem-bench`, which merges them and writes the tables and plots
 //! to `target/bench/`.

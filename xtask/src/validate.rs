@@ -1,5 +1,5 @@
 //! `cargo xtask validate`: the FEniCSx models on the validation scenes, hmem on the same
-//! scenes, and the tables that compare them (issue 4).
+//! scenes, and the tables that compare them.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,4 +1,4 @@
-//! The benchmark scenes of issue 5 and how hmem and the paper's method are run on each.
+//! The benchmark scenes and how hmem and the paper's method are run on each.
 //!
 //! Every case measures one reported quantity at a ladder of settings per method, against a
 //! reference computed by hmem at its tightest tolerance.

@@ -1,4 +1,4 @@
-//! `hmem-bench`: the work–precision benchmark of issue 5 (driven by `cargo xtask bench`).
+//! `hmem-bench`: the work–precision benchmark (driven by `cargo xtask bench`).
 //!
 //! Measures hmem's default method at a ladder of tolerances and the paper's procedure
 //! (`qu2024`) at a ladder of steps on five scenes, merges FEniCSx's timings if given, and

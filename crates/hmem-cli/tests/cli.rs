@@ -516,7 +516,7 @@ fn the_papers_method_finds_the_instability_to_a_time_step() {
     assert_eq!(f5.len(), 51);
 }
 
-/// Every way a scene can be wrong (issue 2): exit 2, the JSON path and the reason on stderr,
+/// Every way a scene can be wrong: exit 2, the JSON path and the reason on stderr,
 /// nothing on stdout, and no file or directory written, for `run --out` and `run --summary`.
 #[test]
 fn every_kind_of_bad_scene_exits_2_with_its_path_and_writes_nothing() {

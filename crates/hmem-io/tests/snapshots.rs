@@ -91,7 +91,7 @@ scene_snapshots!(
 );
 
 /// At t = 0 the Maxwell branch carries its share of the modulus: the response is the
-/// hyperelastic one of modulus 1 (notes §5), so the two scenes agree exactly.
+/// hyperelastic one of modulus 1 (docs/model.md §5), so the two scenes agree exactly.
 #[test]
 fn viscous_scene_at_t0_is_the_hyperelastic_one() {
     let solve = |stem: &str| {

@@ -1,4 +1,4 @@
-//! Maxwell branches: a spring in series with a dashpot (notes §3 second term, §5; paper eqs. 31–32).
+//! Maxwell branches: a spring in series with a dashpot (docs/model.md §3 second term, §5; paper eqs. 31–32).
 
 use crate::derivs::{EnergyDerivs, neo_hookean};
 use crate::stretch::Stretch;
@@ -26,7 +26,7 @@ fn elastic_squares(s: &Stretch, xi1: f64, xi2: f64) -> [f64; 3] {
 }
 
 impl MaxwellBranch {
-    /// `W = gb/2 (λ1² ξ1⁻² + λ2² ξ2⁻² + λ3² ξ1² ξ2² − 3)` (notes §3).
+    /// `W = gb/2 (λ1² ξ1⁻² + λ2² ξ2⁻² + λ3² ξ1² ξ2² − 3)` (docs/model.md §3).
     #[inline]
     pub fn energy(&self, s: &Stretch, xi1: f64, xi2: f64) -> EnergyDerivs {
         let a = 1.0 / (xi1 * xi1);
@@ -35,7 +35,7 @@ impl MaxwellBranch {
         neo_hookean(self.fraction, a, b, c, s.l1, s.l2)
     }
 
-    /// Evolution law `dξ/dt` (notes §5, paper eqs. 31–32):
+    /// Evolution law `dξ/dt` (docs/model.md §5, paper eqs. 31–32):
     /// `dξ1/dt = ξ1/(6τ) (2 e1 − e2 − e3)`, `dξ2/dt = ξ2/(6τ) (2 e2 − e1 − e3)`.
     pub fn rate(&self, s: &Stretch, xi1: f64, xi2: f64) -> [f64; 2] {
         let [e1, e2, e3] = elastic_squares(s, xi1, xi2);

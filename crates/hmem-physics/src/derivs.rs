@@ -4,7 +4,7 @@ use std::ops::AddAssign;
 
 /// `W` and its first and second partial derivatives with respect to (λ1, λ2, φ).
 ///
-/// The nominal stresses of notes §2 are `s1 = d1`, `s2 = d2` (divided by G).
+/// The nominal stresses of docs/model.md §2 are `s1 = d1`, `s2 = d2` (divided by G).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EnergyDerivs {
     pub w: f64,

@@ -1,9 +1,9 @@
 //! Physics of a hard-magnetic elastomer membrane (Qu, Chen & Wang, *Materials* 2024, 17, 4732).
 //!
 //! Everything here is per unit reference volume and divided by the total shear modulus G
-//! (notes `model.md` §2–§3). The crate knows nothing of solvers or file formats: it gives the
+//! (docs/model.md §2–§3). The crate knows nothing of solvers or file formats: it gives the
 //! energy density `W(λ1, λ2, φ; ξ)` as a sum of terms, each with its first and second
-//! derivatives, and the evolution law of the Maxwell branches (notes §5).
+//! derivatives, and the evolution law of the Maxwell branches (docs/model.md §5).
 //!
 //! Terms:
 //! - [`spring`]: the neo-Hookean spring of modulus `ga`;

@@ -1,4 +1,4 @@
-//! Magnetic energy terms (notes §3). Three models that disagree, even in sign; each is offered
+//! Magnetic energy terms (docs/model.md §3). Three models that disagree, even in sign; each is offered
 //! by name so that a study can say which one it used.
 //!
 //! | name | W_mag | source |
@@ -8,7 +8,7 @@
 //! | `yan2023` | −m cos φ | rotation-based, Yan, Aymon & Reis, JMPS (2023) |
 //!
 //! κ and m are signed couplings (scene key `coupling`). With through-thickness magnetisation,
-//! `m = Br Ba / (μ0 G)`; the paper's κ = B*², B* = B/√(μ0 G) (notes §7).
+//! `m = Br Ba / (μ0 G)`; the paper's κ = B*², B* = B/√(μ0 G) (docs/model.md §7).
 
 use std::fmt;
 

@@ -1,4 +1,4 @@
-//! The membrane's energy density: spring + Maxwell branches + magnet (notes §3).
+//! The membrane's energy density: spring + Maxwell branches + magnet (docs/model.md §3).
 
 use crate::branch::MaxwellBranch;
 use crate::derivs::EnergyDerivs;
@@ -8,7 +8,7 @@ use crate::spring::Spring;
 use crate::stretch::Stretch;
 
 /// The viscoelastic material: a spring of modulus `ga = 1 − Σ gb` in parallel with
-/// Maxwell branches (notes §3; the paper uses one branch with gb = 1/2).
+/// Maxwell branches (docs/model.md §3; the paper uses one branch with gb = 1/2).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     spring: Spring,
@@ -100,7 +100,7 @@ impl<M: MagnetTerm> Membrane<M> {
         d
     }
 
-    /// `dξ/dt` of every branch at one material point (notes §5), written into `rate`.
+    /// `dξ/dt` of every branch at one material point (docs/model.md §5), written into `rate`.
     pub fn internal_rate(&self, s: &Stretch, xi: &[f64], rate: &mut [f64]) {
         for ((b, x), r) in self
             .material

@@ -1,4 +1,4 @@
-//! The equilibrium neo-Hookean spring (notes §3, first term).
+//! The equilibrium neo-Hookean spring (docs/model.md §3, first term).
 
 use crate::derivs::{EnergyDerivs, neo_hookean};
 use crate::stretch::Stretch;

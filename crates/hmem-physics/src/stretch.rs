@@ -1,4 +1,4 @@
-//! Kinematics of a material point of the membrane (notes §2).
+//! Kinematics of a material point of the membrane (docs/model.md §2).
 
 /// Principal stretches and meridian angle at one material point.
 ///

@@ -1,4 +1,4 @@
-//! Creep histories at tolerance 1e-6 (issue 3): P = 0.9 to t* = 40 and P = 1.0 to t_c, for the
+//! Creep histories at tolerance 1e-6: P = 0.9 to t* = 40 and P = 1.0 to t_c, for the
 //! default method and for the paper's method (`qu2024`) at the step that reaches the same
 //! error (Δt = 0.01, 400 radial steps: 9e-7 on the final pole height). The errors, and the
 //! whole work–precision comparison, come from `cargo xtask bench`.

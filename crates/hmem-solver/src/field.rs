@@ -1,5 +1,5 @@
 //! The field of internal variables ξ(R) along the reference radius, which an equilibrium
-//! solve takes as given (notes §4–§5).
+//! solve takes as given (docs/model.md §4–§5).
 
 /// Internal variables (ξ1, ξ2 per branch) at any reference radius R ∈ [0, 1].
 pub trait InternalField: Sync {

@@ -1,6 +1,6 @@
 //! Creep histories: the dashpot stretches advanced in time with the equilibrium re-solved at
-//! every stage (notes §5), and the instability located where the limit pressure of the
-//! current branch falls to the applied pressure (notes §6).
+//! every stage (docs/model.md §5), and the instability located where the limit pressure of the
+//! current branch falls to the applied pressure (docs/model.md §6).
 //!
 //! The default method ([`Method::Adaptive`]):
 //! - ξ on Chebyshev nodes in R² ([`crate::radial`]), their number chosen for the tolerance

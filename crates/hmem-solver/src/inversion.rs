@@ -1,4 +1,4 @@
-//! Local inversion of the constitutive law along the meridian (notes §4).
+//! Local inversion of the constitutive law along the meridian (docs/model.md §4).
 //!
 //! The first-order system carries `A = ∂W/∂r'` and `B = ∂W/∂z'` (the meridional force
 //! resultant, horizontal and vertical). At each point we need the stretch λ1 and angle φ that

@@ -1,5 +1,5 @@
 //! Axisymmetric equilibrium of a hard-magnetic elastomer membrane by shooting from the pole
-//! (notes `model.md` §4), limit points, and creep histories.
+//! (docs/model.md §4), limit points, and creep histories.
 
 // `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -1,4 +1,4 @@
-//! The meridian equations integrated from the pole to the rim (notes §4).
+//! The meridian equations integrated from the pole to the rim (docs/model.md §4).
 //!
 //! State `y = (r, Q, z, v)` with `Q = R ∂W/∂r'`, and the vertical first integral
 //! `R ∂W/∂z' = −P r²/2` in place of a fourth unknown:

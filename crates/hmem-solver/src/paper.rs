@@ -1,4 +1,4 @@
-//! The paper's own procedure (Qu, Chen & Wang 2024, its Fig. 4; notes §8), kept as a named
+//! The paper's own procedure (Qu, Chen & Wang 2024, its Fig. 4; docs/model.md §8), kept as a named
 //! method so that benchmarks compare hmem's default against it on equal terms:
 //!
 //! - a fixed uniform radial grid of `radial_steps` intervals; ξ lives on its nodes and is

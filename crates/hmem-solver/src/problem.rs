@@ -52,7 +52,7 @@ pub const ERROR_METHOD: &str = "second resolution: the same solve at a 10x loose
 pub struct Report {
     pub equilibrium: Equilibrium,
     pub limit: LimitPoint,
-    /// Intervals of R with negative hoop stress σ2 (wrinkling, notes §6).
+    /// Intervals of R with negative hoop stress σ2 (wrinkling, docs/model.md §6).
     pub wrinkled: Vec<[f64; 2]>,
     /// Estimated relative error of the reported scalars (see [`ERROR_METHOD`]).
     pub error_estimate: f64,

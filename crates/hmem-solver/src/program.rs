@@ -1,5 +1,5 @@
 //! Loading programs: a value as a piecewise-linear function of time, constant outside the
-//! given points (issue 3: pressure and field may vary in time).
+//! given points (pressure and field may vary in time).
 
 use crate::error::SolverError;
 

@@ -1,4 +1,4 @@
-//! The radial representation of the internal variables ξ(R) (notes §5).
+//! The radial representation of the internal variables ξ(R) (docs/model.md §5).
 //!
 //! ξ is even in R at the pole, so it is represented as a polynomial in s = R² through its
 //! values at the N + 1 Chebyshev–Lobatto points of s ∈ [0, 1], and evaluated anywhere by the

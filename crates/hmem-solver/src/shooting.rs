@@ -1,4 +1,4 @@
-//! Equilibria by shooting on the pole stretch λ0 and the pressure P (notes §4).
+//! Equilibria by shooting on the pole stretch λ0 and the pressure P (docs/model.md §4).
 //!
 //! - displacement control: given λ0, the pressure P for which the shot lands on the ring
 //!   (`r(1) = k`); this is well posed through and past the limit point;

@@ -2,7 +2,7 @@
 
 use crate::meridian::Recorded;
 
-/// The fields of one equilibrium on the reference radii `radius` (notes §2; stresses / G).
+/// The fields of one equilibrium on the reference radii `radius` (docs/model.md §2; stresses / G).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Fields {
     pub radius: Vec<f64>,
@@ -52,7 +52,7 @@ impl Fields {
         self
     }
 
-    /// Intervals of R where the hoop stress σ2 is negative (wrinkling, notes §6), with ends
+    /// Intervals of R where the hoop stress σ2 is negative (wrinkling, docs/model.md §6), with ends
     /// interpolated linearly between grid points.
     pub fn wrinkled(&self) -> Vec<[f64; 2]> {
         let mut out = Vec::new();

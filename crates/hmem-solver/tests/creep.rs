@@ -1,4 +1,4 @@
-//! Creep histories: exact limits, the second law, convergence and hard cases (issue 3).
+//! Creep histories: exact limits, the second law, convergence and hard cases.
 
 mod common;
 
@@ -51,7 +51,7 @@ fn initial_state_is_the_modulus_one_membrane_and_the_long_time_state_the_spring_
 }
 
 /// Flat, pre-stretched (k > 1), unloaded: ξ1 = ξ2 = ξ(t) with v = (ξ/k)² solving
-/// dv/dt = (1 − v³)/3 (notes §5 with λ1 = λ2 = k), i.e. F(v) − F(1/k²) = t/3 with
+/// dv/dt = (1 − v³)/3 (docs/model.md §5 with λ1 = λ2 = k), i.e. F(v) − F(1/k²) = t/3 with
 /// F(v) = ln((v² + v + 1)/(v − 1)²)/6 + atan((2v + 1)/√3)/√3. The meridional stress is then
 /// s1 = ga (k − k⁻⁵) + gb (k/ξ² − ξ⁴/k⁵).
 #[test]

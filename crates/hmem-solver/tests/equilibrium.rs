@@ -28,7 +28,7 @@ fn flat_state_at_zero_pressure_for_any_prestretch_and_model() {
     }
 }
 
-/// The two Euler–Lagrange equations of notes §4, checked on the output fields by
+/// The two Euler–Lagrange equations of docs/model.md §4, checked on the output fields by
 /// 4th-order finite differences on a fine grid: the vertical one is algebraic (exact), the
 /// horizontal one has an O(h⁴) truncation.
 #[test]

@@ -1,4 +1,4 @@
-//! hmem against the independent FEniCSx models (issue 4).
+//! hmem against the independent FEniCSx models.
 //!
 //! A fixture `fixtures/fenicsx/<scene>.json` holds, per quantity, FEniCSx's value at its fine
 //! level and its change from the coarse level. [`compare`] runs hmem on the same scene file
@@ -44,7 +44,7 @@ impl Row {
     }
 }
 
-/// Tolerance of the relative difference, by quantity (issue 4): 1e-7 for pole heights,
+/// Tolerance of the relative difference, by quantity: 1e-7 for pole heights,
 /// 1e-6 for limit pressures, instability times and every other derived quantity.
 pub fn tolerance(quantity: &str) -> f64 {
     if quantity.starts_with("pole_height") {
