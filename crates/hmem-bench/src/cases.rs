@@ -6,7 +6,7 @@
 use anyhow::{Context, Result, bail};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{
-    Control, HistorySpec, Magnet, Method, Problem, Program, SweepMethod, equilibrium,
+    Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium,
     equilibrium_qu2024, history, limit_point, sweep,
 };
 
@@ -236,7 +236,7 @@ pub fn creep(
         );
     }
     for &(dt, n) in &l.time_steps {
-        let method = Method::Qu2024 {
+        let method = Method::Paper {
             time_step: dt,
             radial_steps: n,
         };
@@ -266,7 +266,7 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
     };
     let (pressures, couplings) = (grid(0.1, 1.2), grid(-0.1, 0.1));
     let base = |tol| problem(0.1, Material::hyperelastic(), Some(FIELD), tol);
-    let volumes = |method: SweepMethod, tol: f64| -> Result<Vec<f64>> {
+    let volumes = |method: Method, tol: f64| -> Result<Vec<f64>> {
         sweep(&base(tol), &pressures, &couplings, method)?
             .into_iter()
             .map(|pt| {
@@ -276,7 +276,7 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
             })
             .collect()
     };
-    let reference = volumes(SweepMethod::Adaptive, l.reference_tolerance)?;
+    let reference = volumes(Method::Adaptive, l.reference_tolerance)?;
     let corner = *reference.last().context("empty sweep")?;
     let mut case = new_case(
         "sweep",
@@ -304,7 +304,7 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         (corner, Some(worst(vs)))
     };
     for &tol in &l.tolerances {
-        let run = || volumes(SweepMethod::Adaptive, tol);
+        let run = || volumes(Method::Adaptive, tol);
         timed(
             &mut case,
             l,
@@ -316,7 +316,7 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         );
     }
     for &m in &l.sweep_radial_steps {
-        let run = || volumes(SweepMethod::Qu2024 { radial_steps: m }, 1e-10);
+        let run = || volumes(Method::Paper { time_step: 1.0, radial_steps: m }, 1e-10);
         timed(
             &mut case,
             l,

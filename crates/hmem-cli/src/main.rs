@@ -230,7 +230,7 @@ fn describe_history(h: &HistoryOutcome) -> String {
             i.time,
             match h.spec.method {
                 Method::Adaptive => "fold state",
-                Method::Qu2024 { .. } => "last state, one time step before",
+                Method::Paper { .. } => "last state, one time step before",
             },
             i.state.pole_stretch,
             i.state.pole_height

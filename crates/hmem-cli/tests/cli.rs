@@ -498,7 +498,7 @@ fn the_papers_method_finds_the_instability_to_a_time_step() {
             "radial_steps": 50}"#,
     );
     let s = run_summary("qu.json", dir.path());
-    assert_eq!(s["method"], "qu2024");
+    assert_eq!(s["method"], "paper");
     assert_eq!(s["status"], "instability", "{s}");
     let tc = s["instability_time"].as_f64().unwrap();
     assert!((tc - 12.75).abs() < 0.2, "t_c = {tc}");

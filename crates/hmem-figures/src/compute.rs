@@ -792,7 +792,7 @@ fn profiles(label: &str, outcome: &Outcome, x: Quantity, y: Quantity, at: At) ->
 fn step_of(spec: &HistorySpec) -> f64 {
     match spec.method {
         Method::Adaptive => 0.0,
-        Method::Qu2024 { time_step, .. } => time_step,
+        Method::Paper { time_step, .. } => time_step,
     }
 }
 

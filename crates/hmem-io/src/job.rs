@@ -3,7 +3,7 @@
 //! creep history from it.
 
 use hmem_solver::{
-    Control, History, HistorySpec, LimitPoint, Method, Problem, Report, SolverError,
+    Control, History, HistorySpec, LimitPoint, Problem, Report, SolverError,
 };
 
 /// A validated scene: the problem at t = 0 and, if the scene has `time`, its history.
@@ -41,14 +41,6 @@ impl HistoryOutcome {
     /// True when equilibrium was lost before `time.end`.
     pub fn is_unstable(&self) -> bool {
         self.history.instability.is_some()
-    }
-}
-
-/// The name of a history method, as written in `time.method`.
-pub fn method_name(method: &Method) -> &'static str {
-    match method {
-        Method::Adaptive => "adaptive",
-        Method::Qu2024 { .. } => "qu2024",
     }
 }
 

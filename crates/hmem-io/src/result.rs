@@ -12,7 +12,7 @@ use hmem_solver::{Curve, Equilibrium, Fields, History, LimitPoint, Method, Repor
 use serde_json::{Map, Value, json};
 
 use crate::error::IoError;
-use crate::job::{HistoryOutcome, Outcome, method_name};
+use crate::job::{HistoryOutcome, Outcome};
 use crate::scene::Scene;
 use crate::units::RESULT_UNITS;
 
@@ -91,7 +91,7 @@ pub fn history_summary(scene: &Scene, outcome: &HistoryOutcome) -> Value {
             })
         }
     };
-    let fixed_steps = matches!(outcome.spec.method, Method::Qu2024 { .. });
+    let fixed_steps = matches!(outcome.spec.method, Method::Paper { .. });
     let last = match (&h.instability, h.final_point()) {
         // The qu2024 method has no fold state: its instability state is the last step's,
         // one time step before t_c, and is reported at its own time.
@@ -101,7 +101,7 @@ pub fn history_summary(scene: &Scene, outcome: &HistoryOutcome) -> Value {
         (None, None) => Value::Null,
     };
     if let Value::Object(map) = &mut s {
-        map.insert("method".into(), method_name(&outcome.spec.method).into());
+        map.insert("method".into(), outcome.spec.method.name().into());
         let status = if outcome.is_unstable() {
             "instability"
         } else {

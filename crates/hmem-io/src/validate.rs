@@ -22,9 +22,6 @@ pub const MAX_TIME_STEPS: f64 = 1e6;
 /// Largest `time.radial_steps` of the `qu2024` method.
 pub const MAX_RADIAL_STEPS: usize = 100_000;
 
-/// Names of the history methods, as written in `time.method`.
-pub const METHODS: [&str; 2] = ["adaptive", "qu2024"];
-
 impl Scene {
     /// Checks the scene and builds the equilibrium problem at t = 0 it describes (for a
     /// scene with `time`, the state the history starts from: programs at their t = 0 value).
@@ -390,7 +387,7 @@ fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
                     return Err(IoError::scene(
                         format!("time.{key}"),
                         format!(
-                            "`{key}` is a setting of the `qu2024` method; the `adaptive` \
+                            "`{key}` is a setting of the `paper` method; the `adaptive` \
                              method chooses its steps from `tolerance`"
                         ),
                     ));
@@ -398,11 +395,11 @@ fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
             }
             Method::Adaptive
         }
-        "qu2024" => {
+        name if Method::is_paper_name(name) => {
             let Some(dt) = time.time_step else {
                 return Err(IoError::scene(
                     "time",
-                    "missing field `time_step`, needed by the `qu2024` method",
+                    "missing field `time_step`, needed by the `paper` method",
                 ));
             };
             let time_step = positive("time.time_step", "time step", dt)?;
@@ -418,7 +415,7 @@ fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
             let Some(radial_steps) = time.radial_steps else {
                 return Err(IoError::scene(
                     "time",
-                    "missing field `radial_steps`, needed by the `qu2024` method",
+                    "missing field `radial_steps`, needed by the `paper` method",
                 ));
             };
             if !(2..=MAX_RADIAL_STEPS).contains(&radial_steps) {
@@ -429,13 +426,13 @@ fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
                     ),
                 ));
             }
-            Method::Qu2024 {
+            Method::Paper {
                 time_step,
                 radial_steps,
             }
         }
         other => {
-            let names: Vec<String> = METHODS.iter().map(|m| format!("`{m}`")).collect();
+            let names: Vec<String> = Method::NAMES.iter().map(|m| format!("`{m}`")).collect();
             return Err(IoError::scene(
                 "time.method",
                 format!(

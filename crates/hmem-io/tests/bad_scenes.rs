@@ -318,7 +318,7 @@ fn a_history_scene_with_every_key_is_accepted() {
     assert_eq!(coupling.value(9.0), -0.2);
     assert_eq!(
         h.method,
-        Method::Qu2024 {
+        Method::Paper {
             time_step: 0.1,
             radial_steps: 50
         }

@@ -31,7 +31,7 @@ fn case(p: f64, method: Method) -> (Problem, HistorySpec) {
 }
 
 fn bench(c: &mut Criterion) {
-    let paper = Method::Qu2024 {
+    let paper = Method::Paper {
         time_step: 0.01,
         radial_steps: 400,
     };

@@ -2,6 +2,20 @@
 
 use thiserror::Error;
 
+/// Whose fault an error is, and so what a caller does next: fix the input, accept that the
+/// scene has no equilibrium there, or report the numerics. Exit statuses, the figures and
+/// the history's step control all decide by this, not by listing variants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// The input breaks a rule (a tolerance out of range, a decreasing program, ...).
+    InvalidInput,
+    /// The physics has no equilibrium there: above the limit pressure, a compressed pole, a
+    /// state that leaves the tensile domain, a branch with no limit point.
+    NoEquilibrium,
+    /// A root finder or integrator did not converge where a solution should exist.
+    NotConverged,
+}
+
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SolverError {
     #[error(
@@ -53,4 +67,24 @@ pub enum SolverError {
         what: &'static str,
         evaluations: usize,
     },
+}
+
+impl SolverError {
+    /// The class of this error (see [`ErrorKind`]).
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Tolerance(_)
+            | Self::Prestretch(_)
+            | Self::PoleStretch { .. }
+            | Self::NotFinite(_)
+            | Self::Program(_) => ErrorKind::InvalidInput,
+            Self::AboveLimitPressure { .. }
+            | Self::NoPressure { .. }
+            | Self::NoLimitPoint { .. }
+            | Self::Shot { .. }
+            | Self::CompressedPole { .. }
+            | Self::HistoryStalled { .. } => ErrorKind::NoEquilibrium,
+            Self::NoConvergence { .. } => ErrorKind::NotConverged,
+        }
+    }
 }

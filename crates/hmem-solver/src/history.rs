@@ -16,7 +16,8 @@
 use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
-use crate::field::InternalField;
+pub use crate::method::Method;
+use crate::internal::InternalState;
 use crate::meridian::Meridian;
 use crate::program::Program;
 use crate::radial::{NodalField, Nodes};
@@ -24,16 +25,6 @@ use crate::rk::{A, C, E};
 use crate::roots::brent_root;
 use crate::shooting::Shooting;
 use crate::solution::{Equilibrium, LimitPoint};
-
-/// How the history is computed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Method {
-    /// hmem's default: adaptive in time and spectral in R (module docs).
-    Adaptive,
-    /// The paper's procedure (its Fig. 4): improved Euler with a fixed time step, a fixed
-    /// uniform radial grid, shooting at every stage; see [`crate::paper`].
-    Qu2024 { time_step: f64, radial_steps: usize },
-}
 
 /// What a history scene asks for.
 #[derive(Clone, Debug, PartialEq)]

@@ -5,10 +5,11 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
-pub mod field;
+pub mod internal;
 pub mod history;
 pub mod inversion;
 pub mod meridian;
+pub mod method;
 pub mod paper;
 pub mod problem;
 pub mod program;
@@ -20,9 +21,10 @@ pub mod solution;
 pub mod sphere;
 pub mod sweep;
 
-pub use error::SolverError;
-pub use field::{InternalField, Unrelaxed};
-pub use history::{History, HistoryPoint, HistorySpec, Instability, Method};
+pub use error::{ErrorKind, SolverError};
+pub use internal::{InternalState, Unrelaxed};
+pub use history::{History, HistoryPoint, HistorySpec, Instability};
+pub use method::Method;
 pub use meridian::{Meridian, RimState};
 pub use problem::{
     Control, Curve, CurvePoint, Magnet, Problem, Report, curve, equilibrium, equilibrium_qu2024,
@@ -31,4 +33,4 @@ pub use problem::{
 pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};
 pub use solution::{Equilibrium, Fields, LimitPoint};
-pub use sweep::{SweepMethod, SweepPoint, SweepState, sweep};
+pub use sweep::{SweepPoint, SweepState, sweep};

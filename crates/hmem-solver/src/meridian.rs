@@ -13,12 +13,12 @@
 
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
-use crate::field::InternalField;
+use crate::internal::InternalState;
 use crate::inversion::{Local, invert};
 use crate::rk::{Stats, StepFailure, Tolerances, integrate};
 
 /// Everything an equilibrium depends on besides the pressure and pole stretch.
-pub struct Meridian<'a, M: MagnetTerm, F: InternalField> {
+pub struct Meridian<'a, M: MagnetTerm, F: InternalState> {
     pub membrane: &'a Membrane<M>,
     pub field: &'a F,
     /// Ring radius / R0 = pre-stretch k.
@@ -94,7 +94,7 @@ pub fn pole_start_radius(tol: f64) -> f64 {
     (0.1 * tol.sqrt()).min(1e-3)
 }
 
-impl<M: MagnetTerm, F: InternalField> Clone for Meridian<'_, M, F> {
+impl<M: MagnetTerm, F: InternalState> Clone for Meridian<'_, M, F> {
     fn clone(&self) -> Self {
         Self {
             membrane: self.membrane,
@@ -104,7 +104,7 @@ impl<M: MagnetTerm, F: InternalField> Clone for Meridian<'_, M, F> {
     }
 }
 
-impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
+impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
     /// Integrates from the pole (stretch `l0`) to the rim at pressure `p`.
     ///
     /// If `record` is given, the fields are stored at every radius of `record_at` (and the
@@ -341,7 +341,7 @@ impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
     }
 }
 
-impl<M: MagnetTerm, F: InternalField> Meridian<'_, M, F> {
+impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
     /// The state of a shot at λ0 + δ to first order in δ, from a recording of the shot at λ0
     /// with its λ0-sensitivities (the first four sensitivity components): r, Q, z are
     /// corrected and the local state re-inverted. The neglected O(δ²) is what a Newton step
@@ -450,7 +450,7 @@ fn linearise(loc: &Local, radius: f64, r: f64, p: f64) -> Linearised {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::field::Unrelaxed;
+    use crate::internal::Unrelaxed;
     use hmem_physics::{Material, MaxwellBranch, Membrane, NoField, Qu2024, Yan2023, Zhao2019};
 
     /// The variational equations agree with central differences of whole shots.

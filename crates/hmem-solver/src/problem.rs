@@ -9,7 +9,7 @@ use hmem_physics::{
 };
 
 use crate::error::SolverError;
-use crate::field::Unrelaxed;
+use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
 use crate::rk::Stats;
 use crate::shooting::{Shooting, uniform_grid};
@@ -207,7 +207,7 @@ pub fn equilibrium_qu2024(
         outputs: Vec::new(),
         pressure: crate::program::Program::constant(p.abs()),
         coupling: None,
-        method: crate::history::Method::Qu2024 {
+        method: crate::history::Method::Paper {
             time_step: 1.0,
             radial_steps,
         },
@@ -337,7 +337,7 @@ pub fn history(
             "creep histories need P >= 0 at all times (mirror the scene for suction)".into(),
         ));
     }
-    if let crate::history::Method::Qu2024 {
+    if let crate::history::Method::Paper {
         time_step,
         radial_steps,
     } = spec.method

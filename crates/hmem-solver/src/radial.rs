@@ -6,7 +6,7 @@
 //! converges spectrally, so a few dozen nodes reach tolerances a uniform grid needs
 //! thousands for.
 
-use crate::field::InternalField;
+use crate::internal::InternalState;
 
 /// Chebyshev–Lobatto nodes in s = R² and their barycentric weights.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,7 +123,7 @@ impl Nodes {
     }
 }
 
-/// ξ at the nodes, as an [`InternalField`].
+/// ξ at the nodes, as an [`InternalState`].
 #[derive(Clone, Debug)]
 pub struct NodalField<'a> {
     pub nodes: &'a Nodes,
@@ -132,7 +132,7 @@ pub struct NodalField<'a> {
     pub width: usize,
 }
 
-impl InternalField for NodalField<'_> {
+impl InternalState for NodalField<'_> {
     fn len(&self) -> usize {
         self.width
     }

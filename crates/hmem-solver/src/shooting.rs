@@ -14,7 +14,7 @@ use hmem_physics::MagnetTerm;
 use std::cell::Cell;
 
 use crate::error::SolverError;
-use crate::field::InternalField;
+use crate::internal::InternalState;
 use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
 use crate::rk::Stats;
 use crate::roots::brent_root;
@@ -24,7 +24,7 @@ use crate::sphere;
 const MAX_SHOTS: usize = 200;
 
 /// A shooting solver for one membrane, internal field and tolerance.
-pub struct Shooting<'a, M: MagnetTerm, F: InternalField> {
+pub struct Shooting<'a, M: MagnetTerm, F: InternalState> {
     pub meridian: Meridian<'a, M, F>,
     /// Relative accuracy asked of the results; the integrator runs at this tolerance and the
     /// shooting residual is driven 100× below it.
@@ -36,7 +36,7 @@ pub struct Shooting<'a, M: MagnetTerm, F: InternalField> {
     pub near_fold: Option<LimitPoint>,
 }
 
-impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
+impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
     pub fn new(meridian: Meridian<'a, M, F>, tol: f64) -> Result<Self, SolverError> {
         if !(tol > 0.0 && tol <= 0.1) {
             return Err(SolverError::Tolerance(tol));
@@ -646,7 +646,7 @@ impl<'a, M: MagnetTerm, F: InternalField> Shooting<'a, M, F> {
     }
 }
 
-impl<M: MagnetTerm, F: InternalField> Shooting<'_, M, F> {
+impl<M: MagnetTerm, F: InternalState> Shooting<'_, M, F> {
     /// The pre-stretched flat state (P = 0, λ0 = k): r = kR, z = 0, exactly. Built directly,
     /// since at k = 1 the membrane is slack and the meridian direction is undefined.
     fn flat_state(&self, grid: &[f64]) -> Equilibrium {

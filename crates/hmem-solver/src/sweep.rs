@@ -9,16 +9,8 @@
 use rayon::prelude::*;
 
 use crate::error::SolverError;
+use crate::method::Method;
 use crate::problem::{Control, Magnet, Problem, equilibrium, equilibrium_qu2024};
-
-/// How each point of a sweep is solved.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SweepMethod {
-    /// hmem's default Newton shooting at the problem's tolerance.
-    Adaptive,
-    /// The paper's procedure: secant shooting with RK4 on a fixed radial grid.
-    Qu2024 { radial_steps: usize },
-}
 
 /// The scalars of one equilibrium of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,7 +36,7 @@ pub fn sweep(
     base: &Problem,
     pressures: &[f64],
     couplings: &[f64],
-    method: SweepMethod,
+    method: Method,
 ) -> Result<Vec<SweepPoint>, SolverError> {
     if base.magnet.is_none() && couplings.iter().any(|&c| c != 0.0) {
         return Err(SolverError::Program(
@@ -62,7 +54,7 @@ fn column(
     base: &Problem,
     pressures: &[f64],
     coupling: f64,
-    method: SweepMethod,
+    method: Method,
 ) -> Vec<SweepPoint> {
     let mut problem = Problem {
         output_points: 0,
@@ -75,10 +67,10 @@ fn column(
         .map(|&pressure| {
             problem.control = Control::Pressure(pressure);
             let state = match method {
-                SweepMethod::Adaptive => equilibrium(&problem, hint),
+                Method::Adaptive => equilibrium(&problem, hint),
                 // The secant iteration has no safeguard, so the previous point's λ0 is a
                 // worse start than the spherical-cap guess at low pressure.
-                SweepMethod::Qu2024 { radial_steps } => {
+                Method::Paper { radial_steps, .. } => {
                     equilibrium_qu2024(&problem, radial_steps, None)
                 }
             }

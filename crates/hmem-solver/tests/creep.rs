@@ -153,7 +153,7 @@ fn paper_method_agrees_with_the_default_as_its_steps_shrink() {
     let mut errors = Vec::new();
     for (dt, n) in [(0.2, 50), (0.1, 100), (0.05, 200)] {
         let (pr, mut sp) = creep(0.8, 10.0, 1e-9);
-        sp.method = Method::Qu2024 {
+        sp.method = Method::Paper {
             time_step: dt,
             radial_steps: n,
         };
@@ -171,7 +171,7 @@ fn paper_method_agrees_with_the_default_as_its_steps_shrink() {
     // And the paper's instability time brackets ours within its step.
     let (pr, mut sp) = creep(1.0, 40.0, 1e-8);
     let tc = run(&pr, &sp).instability.unwrap().time;
-    sp.method = Method::Qu2024 {
+    sp.method = Method::Paper {
         time_step: 0.05,
         radial_steps: 100,
     };

@@ -22,7 +22,7 @@ fn base(tol: f64) -> Problem {
 fn sweep_points_equal_full_solves_and_come_back_coupling_major() {
     let pressures = [-0.4, 0.0, 0.3, 0.9, 1.5, 1.9];
     let couplings = [-0.1, 0.0, 0.1];
-    let points = sweep(&base(1e-9), &pressures, &couplings, SweepMethod::Adaptive).unwrap();
+    let points = sweep(&base(1e-9), &pressures, &couplings, Method::Adaptive).unwrap();
     assert_eq!(points.len(), pressures.len() * couplings.len());
     for (j, &c) in couplings.iter().enumerate() {
         for (i, &p) in pressures.iter().enumerate() {
@@ -66,8 +66,8 @@ fn sweep_points_equal_full_solves_and_come_back_coupling_major() {
 fn sweep_over_couplings_needs_a_magnet() {
     let mut problem = base(1e-6);
     problem.magnet = None;
-    assert!(sweep(&problem, &[0.5], &[0.1], SweepMethod::Adaptive).is_err());
-    let points = sweep(&problem, &[0.5], &[0.0], SweepMethod::Adaptive).unwrap();
+    assert!(sweep(&problem, &[0.5], &[0.1], Method::Adaptive).is_err());
+    let points = sweep(&problem, &[0.5], &[0.0], Method::Adaptive).unwrap();
     assert!(points[0].state.is_ok());
 }
 
@@ -98,7 +98,7 @@ fn paper_equilibrium_converges_at_fourth_order_in_the_radial_step() {
         &problem,
         &[0.3, 0.6, 0.9],
         &[0.1],
-        SweepMethod::Qu2024 { radial_steps: 200 },
+        Method::Paper { time_step: 1.0, radial_steps: 200 },
     )
     .unwrap();
     let last = points[2].state.as_ref().unwrap();

@@ -2,7 +2,7 @@
 //! solve takes as given (docs/model.md §4–§5).
 
 /// Internal variables (ξ1, ξ2 per branch) at any reference radius R ∈ [0, 1].
-pub trait InternalField: Sync {
+pub trait InternalState: Sync {
     /// Number of values per point (2 per branch; 0 for a hyperelastic membrane).
     fn len(&self) -> usize;
     fn is_empty(&self) -> bool {
@@ -18,7 +18,7 @@ pub struct Unrelaxed {
     pub len: usize,
 }
 
-impl InternalField for Unrelaxed {
+impl InternalState for Unrelaxed {
     fn len(&self) -> usize {
         self.len
     }
