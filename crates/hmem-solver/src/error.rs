@@ -9,9 +9,13 @@ use thiserror::Error;
 pub enum ErrorKind {
     /// The input breaks a rule (a tolerance out of range, a decreasing program, ...).
     InvalidInput,
-    /// The physics has no equilibrium there: above the limit pressure, a compressed pole, a
-    /// state that leaves the tensile domain, a branch with no limit point.
+    /// The branch has no equilibrium there: above the limit pressure, a pole stretch no
+    /// pressure reaches, a curve with no limit point, a shot that leaves the tensile domain
+    /// on the way (in a history: the fold is near).
     NoEquilibrium,
+    /// Membrane theory has no tension state: a compressed pole, or a history whose
+    /// membrane left the tensile domain (it would wrinkle or buckle there).
+    NoTensionState,
     /// A root finder or integrator did not converge where a solution should exist.
     NotConverged,
 }
@@ -81,9 +85,8 @@ impl SolverError {
             Self::AboveLimitPressure { .. }
             | Self::NoPressure { .. }
             | Self::NoLimitPoint { .. }
-            | Self::Shot { .. }
-            | Self::CompressedPole { .. }
-            | Self::HistoryStalled { .. } => ErrorKind::NoEquilibrium,
+            | Self::Shot { .. } => ErrorKind::NoEquilibrium,
+            Self::CompressedPole { .. } | Self::HistoryStalled { .. } => ErrorKind::NoTensionState,
             Self::NoConvergence { .. } => ErrorKind::NotConverged,
         }
     }
