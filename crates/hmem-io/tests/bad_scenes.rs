@@ -433,21 +433,22 @@ fn negative_pressure_in_a_history() {
 }
 
 #[test]
-fn qu2024_method_without_its_steps() {
+fn paper_method_without_its_steps() {
+    // `qu2024` is the documented alias of `paper`.
     assert_error(
         r#"{"pressure": 0.6, "time": {"end": 10, "method": "qu2024", "radial_steps": 50}}"#,
         "time",
-        "missing field `time_step`, needed by the `qu2024` method",
+        "missing field `time_step`, needed by the `paper` method",
     );
     assert_error(
-        r#"{"pressure": 0.6, "time": {"end": 10, "method": "qu2024", "time_step": 0.1}}"#,
+        r#"{"pressure": 0.6, "time": {"end": 10, "method": "paper", "time_step": 0.1}}"#,
         "time",
-        "missing field `radial_steps`, needed by the `qu2024` method",
+        "missing field `radial_steps`, needed by the `paper` method",
     );
 }
 
 #[test]
-fn qu2024_steps_out_of_range() {
+fn paper_steps_out_of_range() {
     assert_error(
         r#"{"pressure": 0.6,
             "time": {"end": 10, "method": "qu2024", "time_step": 0, "radial_steps": 50}}"#,
@@ -475,16 +476,16 @@ fn qu2024_steps_out_of_range() {
 }
 
 #[test]
-fn qu2024_steps_with_the_adaptive_method() {
+fn paper_steps_with_the_adaptive_method() {
     assert_error(
         r#"{"pressure": 0.6, "time": {"end": 10, "time_step": 0.1}}"#,
         "time.time_step",
-        "`time_step` is a setting of the `qu2024` method",
+        "`time_step` is a setting of the `paper` method",
     );
     assert_error(
         r#"{"pressure": 0.6, "time": {"end": 10, "method": "adaptive", "radial_steps": 50}}"#,
         "time.radial_steps",
-        "`radial_steps` is a setting of the `qu2024` method",
+        "`radial_steps` is a setting of the `paper` method",
     );
 }
 
@@ -493,7 +494,7 @@ fn unknown_method() {
     assert_error(
         r#"{"pressure": 0.6, "time": {"end": 10, "method": "euler"}}"#,
         "time.method",
-        "unknown method `euler`; expected one of `adaptive`, `qu2024`",
+        "unknown method `euler`; expected one of `adaptive`, `paper`, `qu2024`",
     );
     // `method` has a default, so null is a type error (docs/scene.md).
     assert_error(

@@ -4,6 +4,7 @@
 // `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod creep;
 pub mod error;
 pub mod internal;
 pub mod history;

@@ -16,7 +16,7 @@
 use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
-use crate::history::{History, HistoryPoint, HistorySpec, HistoryStats, Instability, membrane_at};
+use crate::history::{History, HistorySpec, HistoryStats, Instability, membrane_at};
 use crate::inversion::{Local, invert};
 use crate::meridian::Recorded;
 use crate::solution::{Equilibrium, Fields};
@@ -229,13 +229,7 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             radial_nodes: nodes,
             ..Default::default()
         };
-        let mut history = History {
-            points: Vec::new(),
-            snapshots: Vec::new(),
-            snapshot_times: Vec::new(),
-            instability: None,
-            stats,
-        };
+        let mut history = History::new();
         let guess0 = crate::sphere::pole_stretch(
             &self.membrane(0.0),
             self.prestretch,
@@ -246,6 +240,7 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
                 time: 0.0,
                 state: empty_state(self.spec.pressure.value(0.0)),
             });
+            history.stats = stats;
             return Ok(history);
         };
         stats.equilibria += 1;
@@ -287,27 +282,15 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
     }
 
     fn record(&self, history: &mut History, t: f64, eq: &Equilibrium) {
-        history.points.push(HistoryPoint {
-            time: t,
-            pressure: eq.pressure,
-            pole_stretch: eq.pole_stretch,
-            pole_height: eq.pole_height,
-            volume: eq.volume,
-            // The paper's procedure does not compute the limit pressure.
-            limit_pressure: f64::NAN,
-            wrinkled: eq.fields.wrinkled(),
-            min_dissipation_rate: f64::NAN,
-        });
+        // The step nearest to each requested output is kept.
         let dt = self.time_step;
-        if self
+        let is_output = self
             .spec
             .outputs
             .iter()
-            .any(|&o| (o - t).abs() <= 0.5 * dt * (1.0 - 1e-9))
-        {
-            history.snapshots.push(eq.clone());
-            history.snapshot_times.push(t);
-        }
+            .any(|&o| (o - t).abs() <= 0.5 * dt * (1.0 - 1e-9));
+        // The paper's procedure computes neither the limit pressure nor the dissipation.
+        history.record(t, eq, None, None, is_output);
     }
 }
 

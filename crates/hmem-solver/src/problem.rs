@@ -354,7 +354,7 @@ pub fn history(
         .run(progress));
     }
     let grid = uniform_grid(problem.output_points);
-    with_magnet_term!(problem, magnet => crate::history::Creep {
+    with_magnet_term!(problem, magnet => crate::creep::Creep {
         prestretch: problem.prestretch,
         material: &problem.material,
         magnet,
