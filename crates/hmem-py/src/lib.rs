@@ -5,8 +5,6 @@
 //! converts types and errors.
 
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hmem_io::{IoError, Job, Outcome};
 use hmem_solver::{Fields, SolverError as SolveError};
@@ -15,6 +13,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
+use rayon::prelude::*;
 
 create_exception!(
     hmem,
@@ -567,34 +566,27 @@ fn sweep<'py>(
         .iter()
         .map(|p| p.as_ref().ok().map(|s| &s.job))
         .collect();
-    let n = jobs.len();
-    let threads = threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(n.max(1));
+    // Solve on rayon's global pool, or on a pool of `threads` threads if given; the
+    // indexed parallel collect keeps the input order, and an unparsed scene stays `None`.
+    let pool = match threads {
+        None => None,
+        Some(t) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t.min(jobs.len().max(1)))
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
+        ),
+    };
     let outcomes: Vec<Option<std::result::Result<Outcome, SolveError>>> = py.detach(|| {
-        let slots: Vec<Mutex<Option<std::result::Result<Outcome, SolveError>>>> =
-            (0..n).map(|_| Mutex::new(None)).collect();
-        let next = AtomicUsize::new(0);
-        std::thread::scope(|s| {
-            for _ in 0..threads {
-                s.spawn(|| {
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= n {
-                            break;
-                        }
-                        if let Some(job) = jobs[i] {
-                            let outcome = job.run(&mut |_| {});
-                            *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(outcome);
-                        }
-                    }
-                });
-            }
-        });
-        slots
-            .into_iter()
-            .map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
-            .collect()
+        let solve = || {
+            jobs.par_iter()
+                .map(|job| job.map(|job| job.run(&mut |_| {})))
+                .collect()
+        };
+        match &pool {
+            Some(pool) => pool.install(solve),
+            None => solve(),
+        }
     });
     let out = PyList::empty(py);
     for (index, (p, outcome)) in parsed.into_iter().zip(outcomes).enumerate() {
