@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use hmem_io::{Outcome, load_scene};
 use hmem_solver::{Control, Equilibrium, Problem};
+use rayon::prelude::*;
 use serde_json::Value;
 
 #[derive(Debug, thiserror::Error)]
@@ -78,27 +79,21 @@ pub fn compare(
         })
         .collect();
     files.sort();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results = std::sync::Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(file) = files.get(i) else { break };
-                    let r = compare_one(scenes, file);
-                    results
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .push((i, r));
-                }
-            });
-        }
-    });
-    let mut results = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    results.sort_by_key(|(i, _)| *i);
+    // The scenes in parallel on a pool of `threads` threads (rayon's global pool if that
+    // pool cannot be built: the same rows, only the parallelism differs). The indexed collect
+    // keeps the file order, so the first error reported is the first in that order.
+    let run = || -> Vec<Result<Vec<Row>, ValidationError>> {
+        files.par_iter().map(|file| compare_one(scenes, file)).collect()
+    };
+    let results = match rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+    {
+        Ok(pool) => pool.install(run),
+        Err(_) => run(),
+    };
     let mut rows = Vec::new();
-    for (_, r) in results {
+    for r in results {
         rows.extend(r?);
     }
     Ok(rows)
