@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{
     Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium,
-    equilibrium_qu2024, history, limit_point, sweep,
+    equilibrium_paper, history, limit_point, sweep,
 };
 
 use crate::report::{Case, relative_error};
@@ -135,7 +135,7 @@ pub fn equilibrium_field(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case>
             "qu2024",
             format!("{n} radial steps"),
             log,
-            || equilibrium_qu2024(&pr, n, None).map(|e| e.pole_height),
+            || equilibrium_paper(&pr, n, None).map(|e| e.pole_height),
             scalar,
         );
     }

@@ -27,7 +27,10 @@ pub mod stretch;
 pub use branch::MaxwellBranch;
 pub use derivs::EnergyDerivs;
 pub use error::PhysicsError;
-pub use magnet::{MagnetModel, MagnetTerm, NoField, Qu2024, Yan2023, Zhao2019};
+pub use magnet::{
+    Magnet, MagnetModel, MagnetTerm, MagnetVisitor, NoField, Qu2024, Yan2023, Zhao2019,
+    visit_magnet,
+};
 pub use membrane::{Material, Membrane};
 pub use spring::Spring;
 pub use stretch::Stretch;

@@ -123,4 +123,3 @@ pub(crate) fn membrane_at<M: MagnetTerm>(
     };
     Membrane::new(material.clone(), magnet)
 }
-

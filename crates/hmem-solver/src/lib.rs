@@ -6,8 +6,8 @@
 
 pub mod creep;
 pub mod error;
-pub mod internal;
 pub mod history;
+pub mod internal;
 pub mod inversion;
 pub mod meridian;
 pub mod method;
@@ -23,13 +23,14 @@ pub mod sphere;
 pub mod sweep;
 
 pub use error::{ErrorKind, SolverError};
-pub use internal::{InternalState, Unrelaxed};
 pub use history::{History, HistoryPoint, HistorySpec, Instability};
-pub use method::Method;
+pub use hmem_physics::Magnet;
+pub use internal::{InternalState, Unrelaxed};
 pub use meridian::{Meridian, RimState};
+pub use method::Method;
 pub use problem::{
-    Control, Curve, CurvePoint, Magnet, Problem, Report, curve, equilibrium, equilibrium_qu2024,
-    history, limit_point, solve,
+    Control, Curve, CurvePoint, Problem, Report, curve, equilibrium, equilibrium_paper, history,
+    limit_point, solve,
 };
 pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};

@@ -1,26 +1,20 @@
 //! One scene's equilibrium problem in solver terms (no file formats), and its solution.
 //!
-//! [`solve`] and [`curve`] pick the monomorphised solver for the scene's magnet model, so a
-//! scene with no field runs no magnetic code and a hyperelastic one carries no internal
-//! variables.
+//! Every public function picks the solver monomorphised for the scene's magnet model
+//! ([`hmem_physics::visit_magnet`]), so a scene with no field runs no magnetic code and a
+//! hyperelastic one carries no internal variables.
 
-use hmem_physics::{
-    MagnetModel, MagnetTerm, Material, Membrane, NoField, Qu2024, Yan2023, Zhao2019,
-};
+use hmem_physics::{Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, visit_magnet};
 
 use crate::error::SolverError;
+use crate::history::{History, HistorySpec};
 use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
+use crate::method::Method;
+use crate::program::Program;
 use crate::rk::Stats;
 use crate::shooting::{Shooting, uniform_grid};
 use crate::solution::{Equilibrium, LimitPoint};
-
-/// A magnetic term chosen by name with its signed coupling (κ for `qu2024`, m otherwise).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Magnet {
-    pub model: MagnetModel,
-    pub coupling: f64,
-}
 
 /// What is prescribed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,76 +69,164 @@ pub struct Curve {
     pub limit: LimitPoint,
 }
 
-/// Calls `$body` with `$m` bound to the scene's `Membrane<M>` for the right `M`.
-macro_rules! with_membrane {
-    ($problem:expr, $m:ident => $body:expr) => {{
-        let material = $problem.material.clone();
-        match $problem.magnet {
-            None => {
-                let $m = Membrane::new(material, NoField);
-                $body
-            }
-            Some(Magnet { model, coupling }) => match model {
-                MagnetModel::Qu2024 => {
-                    let $m = Membrane::new(material, Qu2024 { kappa: coupling });
-                    $body
-                }
-                MagnetModel::Zhao2019 => {
-                    let $m = Membrane::new(material, Zhao2019 { m: coupling });
-                    $body
-                }
-                MagnetModel::Yan2023 => {
-                    let $m = Membrane::new(material, Yan2023 { m: coupling });
-                    $body
-                }
-            },
-        }
-    }};
+/// The solver's operations on a problem, compiled for one magnet type `M` behind this
+/// trait, so that a scene with no field runs no magnetic code. [`typed`] picks the type.
+trait TypedSolver {
+    fn solve(&self, problem: &Problem) -> Result<Report, SolverError>;
+    fn equilibrium(&self, problem: &Problem, hint: Option<f64>)
+    -> Result<Equilibrium, SolverError>;
+    fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
+    fn curve(&self, problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError>;
+    fn paper_equilibrium(
+        &self,
+        problem: &Problem,
+        radial_steps: usize,
+        hint: Option<f64>,
+    ) -> Result<Equilibrium, SolverError>;
+    fn history(
+        &self,
+        problem: &Problem,
+        spec: &HistorySpec,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<History, SolverError>;
 }
 
-/// Calls `$body` with `$t` bound to the scene's magnet term.
-macro_rules! with_magnet_term {
-    ($problem:expr, $t:ident => $body:expr) => {{
-        match $problem.magnet {
-            None => {
-                let $t = NoField;
-                $body
-            }
-            Some(Magnet { model, coupling }) => match model {
-                MagnetModel::Qu2024 => {
-                    let $t = Qu2024 { kappa: coupling };
-                    $body
-                }
-                MagnetModel::Zhao2019 => {
-                    let $t = Zhao2019 { m: coupling };
-                    $body
-                }
-                MagnetModel::Yan2023 => {
-                    let $t = Yan2023 { m: coupling };
-                    $body
-                }
+/// The magnet term of a problem, as a type.
+struct ForMagnet<M: MagnetTerm>(M);
+
+/// Builds the [`TypedSolver`] of a magnet term (the visitor of [`visit_magnet`]).
+struct Build;
+
+impl MagnetVisitor for Build {
+    type Output = Box<dyn TypedSolver>;
+    fn visit<M: MagnetTerm>(self, term: M) -> Box<dyn TypedSolver> {
+        Box::new(ForMagnet(term))
+    }
+}
+
+/// The solver of `problem`'s magnet model (one dynamic call per public function; everything
+/// below it is monomorphised).
+fn typed(problem: &Problem) -> Box<dyn TypedSolver> {
+    visit_magnet(problem.magnet, Build)
+}
+
+impl<M: MagnetTerm> ForMagnet<M> {
+    fn membrane(&self, problem: &Problem) -> Membrane<M> {
+        Membrane::new(problem.material.clone(), self.0)
+    }
+}
+
+impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
+    fn solve(&self, problem: &Problem) -> Result<Report, SolverError> {
+        solve_with(problem, &self.membrane(problem))
+    }
+
+    fn equilibrium(
+        &self,
+        problem: &Problem,
+        hint: Option<f64>,
+    ) -> Result<Equilibrium, SolverError> {
+        equilibrium_with(problem, &self.membrane(problem), hint)
+    }
+
+    fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError> {
+        let m = self.membrane(problem);
+        with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
+    }
+
+    fn curve(&self, problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
+        let m = self.membrane(problem);
+        with_shooting(problem, &m, problem.tolerance, |s| {
+            curve_on(s, problem.prestretch, n, overshoot)
+        })
+    }
+
+    fn paper_equilibrium(
+        &self,
+        problem: &Problem,
+        radial_steps: usize,
+        hint: Option<f64>,
+    ) -> Result<Equilibrium, SolverError> {
+        let Control::Pressure(p) = problem.control else {
+            return Err(SolverError::Program(
+                "the paper's method is load-controlled: give a pressure".into(),
+            ));
+        };
+        let spec = HistorySpec {
+            end: 0.0,
+            outputs: Vec::new(),
+            pressure: Program::constant(p.abs()),
+            coupling: None,
+            method: Method::Paper {
+                time_step: 1.0,
+                radial_steps,
             },
+        };
+        let eq = crate::paper::PaperMethod {
+            prestretch: problem.prestretch,
+            material: &problem.material,
+            magnet: self.0,
+            spec: &spec,
+            time_step: 1.0,
+            radial_steps,
+            tol: problem.tolerance,
         }
-    }};
+        .initial(hint)?;
+        Ok(if p < 0.0 { eq.mirrored() } else { eq })
+    }
+
+    fn history(
+        &self,
+        problem: &Problem,
+        spec: &HistorySpec,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<History, SolverError> {
+        if let Method::Paper {
+            time_step,
+            radial_steps,
+        } = spec.method
+        {
+            return crate::paper::PaperMethod {
+                prestretch: problem.prestretch,
+                material: &problem.material,
+                magnet: self.0,
+                spec,
+                time_step,
+                radial_steps,
+                tol: problem.tolerance,
+            }
+            .run(progress);
+        }
+        let grid = uniform_grid(problem.output_points);
+        crate::creep::Creep {
+            prestretch: problem.prestretch,
+            material: &problem.material,
+            magnet: self.0,
+            spec,
+            tol: problem.tolerance,
+            grid: &grid,
+            fold_jacobian: Default::default(),
+            last_fold: Default::default(),
+        }
+        .run(progress)
+    }
 }
 
 /// Solves the problem at t = 0 (ξ ≡ 1), with its limit point and an error estimate.
 pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
-    with_membrane!(problem, m => solve_with(problem, &m))
+    typed(problem).solve(problem)
 }
 
 /// The equilibrium alone, on `problem.output_points` points (none if 0): no limit point
 /// (unless the Newton solve fails and needs its bracket) and no error estimate. What a sweep
 /// needs; [`solve`] gives the full report. `hint` is a pole stretch to start Newton from.
 pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
-    with_membrane!(problem, m => equilibrium_with(problem, &m, hint))
+    typed(problem).equilibrium(problem, hint)
 }
 
 /// The limit point of the problem's equilibrium curve alone (its control is ignored).
 pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
-    with_membrane!(problem, m => {
-        with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
-    })
+    typed(problem).limit_point(problem)
 }
 
 /// Runs `f` with the shooting solver of `problem` at t = 0 (ξ ≡ 1) at tolerance `tol`.
@@ -192,37 +274,12 @@ fn controlled<M: MagnetTerm>(
 
 /// The equilibrium by the paper's procedure ([`crate::paper`]): secant shooting with RK4 on a
 /// fixed grid of `radial_steps` intervals, fields on that grid. Load control only.
-pub fn equilibrium_qu2024(
+pub fn equilibrium_paper(
     problem: &Problem,
     radial_steps: usize,
     hint: Option<f64>,
 ) -> Result<Equilibrium, SolverError> {
-    let Control::Pressure(p) = problem.control else {
-        return Err(SolverError::Program(
-            "the qu2024 method is load-controlled: give a pressure".into(),
-        ));
-    };
-    let spec = crate::history::HistorySpec {
-        end: 0.0,
-        outputs: Vec::new(),
-        pressure: crate::program::Program::constant(p.abs()),
-        coupling: None,
-        method: crate::history::Method::Paper {
-            time_step: 1.0,
-            radial_steps,
-        },
-    };
-    let eq = with_magnet_term!(problem, magnet => crate::paper::PaperMethod {
-        prestretch: problem.prestretch,
-        material: &problem.material,
-        magnet,
-        spec: &spec,
-        time_step: 1.0,
-        radial_steps,
-        tol: problem.tolerance,
-    }
-    .initial(hint))?;
-    Ok(if p < 0.0 { eq.mirrored() } else { eq })
+    typed(problem).paper_equilibrium(problem, radial_steps, hint)
 }
 
 fn equilibrium_with<M: MagnetTerm>(
@@ -243,7 +300,7 @@ fn equilibrium_with<M: MagnetTerm>(
 /// Traces the equilibrium curve with `n` points from the flat state to `overshoot` times the
 /// limit pole stretch (past the limit point).
 pub fn curve(problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
-    with_membrane!(problem, m => curve_with(problem, &m, n, overshoot))
+    typed(problem).curve(problem, n, overshoot)
 }
 
 fn solve_at<M: MagnetTerm>(
@@ -284,17 +341,6 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
     })
 }
 
-fn curve_with<M: MagnetTerm>(
-    problem: &Problem,
-    m: &Membrane<M>,
-    n: usize,
-    overshoot: f64,
-) -> Result<Curve, SolverError> {
-    with_shooting(problem, m, problem.tolerance, |s| {
-        curve_on(s, problem.prestretch, n, overshoot)
-    })
-}
-
 fn curve_on<M: MagnetTerm>(
     s: &Shooting<'_, M, Unrelaxed>,
     k: f64,
@@ -329,40 +375,13 @@ fn curve_on<M: MagnetTerm>(
 /// the pressure program). `progress` is called with the time of every attempted step.
 pub fn history(
     problem: &Problem,
-    spec: &crate::history::HistorySpec,
+    spec: &HistorySpec,
     progress: &mut dyn FnMut(f64),
-) -> Result<crate::history::History, SolverError> {
+) -> Result<History, SolverError> {
     if spec.pressure.values().any(|p| p < 0.0) {
         return Err(SolverError::Program(
             "creep histories need P >= 0 at all times (mirror the scene for suction)".into(),
         ));
     }
-    if let crate::history::Method::Paper {
-        time_step,
-        radial_steps,
-    } = spec.method
-    {
-        return with_magnet_term!(problem, magnet => crate::paper::PaperMethod {
-            prestretch: problem.prestretch,
-            material: &problem.material,
-            magnet,
-            spec,
-            time_step,
-            radial_steps,
-            tol: problem.tolerance,
-        }
-        .run(progress));
-    }
-    let grid = uniform_grid(problem.output_points);
-    with_magnet_term!(problem, magnet => crate::creep::Creep {
-        prestretch: problem.prestretch,
-        material: &problem.material,
-        magnet,
-        spec,
-        tol: problem.tolerance,
-        grid: &grid,
-        fold_jacobian: Default::default(),
-        last_fold: Default::default(),
-    }
-    .run(progress))
+    typed(problem).history(problem, spec, progress)
 }

@@ -10,7 +10,9 @@ use rayon::prelude::*;
 
 use crate::error::SolverError;
 use crate::method::Method;
-use crate::problem::{Control, Magnet, Problem, equilibrium, equilibrium_qu2024};
+use hmem_physics::Magnet;
+
+use crate::problem::{Control, Problem, equilibrium, equilibrium_paper};
 
 /// The scalars of one equilibrium of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,12 +52,7 @@ pub fn sweep(
     Ok(columns.into_iter().flatten().collect())
 }
 
-fn column(
-    base: &Problem,
-    pressures: &[f64],
-    coupling: f64,
-    method: Method,
-) -> Vec<SweepPoint> {
+fn column(base: &Problem, pressures: &[f64], coupling: f64, method: Method) -> Vec<SweepPoint> {
     let mut problem = Problem {
         output_points: 0,
         magnet: base.magnet.map(|m| Magnet { coupling, ..m }),
@@ -71,7 +68,7 @@ fn column(
                 // The secant iteration has no safeguard, so the previous point's λ0 is a
                 // worse start than the spherical-cap guess at low pressure.
                 Method::Paper { radial_steps, .. } => {
-                    equilibrium_qu2024(&problem, radial_steps, None)
+                    equilibrium_paper(&problem, radial_steps, None)
                 }
             }
             .map(|eq| SweepState {

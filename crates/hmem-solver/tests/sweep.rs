@@ -83,7 +83,7 @@ fn paper_equilibrium_converges_at_fourth_order_in_the_radial_step() {
     let errors: Vec<f64> = [25, 50, 100, 200]
         .into_iter()
         .map(|n| {
-            let eq = equilibrium_qu2024(&problem, n, None).unwrap();
+            let eq = equilibrium_paper(&problem, n, None).unwrap();
             assert_eq!(eq.fields.radius.len(), n + 1);
             (eq.pole_height - reference.pole_height).abs()
         })

@@ -12,7 +12,15 @@
 
 use std::fmt;
 
-use crate::derivs::{EnergyDerivs, neo_hookean};
+mod qu2024;
+mod yan2023;
+mod zhao2019;
+
+pub use qu2024::Qu2024;
+pub use yan2023::Yan2023;
+pub use zhao2019::Zhao2019;
+
+use crate::derivs::EnergyDerivs;
 use crate::stretch::Stretch;
 
 /// A magnetic energy term. Implemented by zero-cost types so that the solver is
@@ -45,85 +53,31 @@ impl MagnetTerm for NoField {
     }
 }
 
-/// The paper's printed form `W = (κ/2) λ3²`: s1 gains −κ λ1⁻³ λ2⁻², s2 gains −κ λ1⁻² λ2⁻³.
+/// A magnetic model chosen by name with its signed coupling (κ for `qu2024`, m otherwise).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Qu2024 {
-    pub kappa: f64,
+pub struct Magnet {
+    pub model: MagnetModel,
+    pub coupling: f64,
 }
 
-impl MagnetTerm for Qu2024 {
-    const ROTATES: bool = false;
-    fn coupling(&self) -> f64 {
-        self.kappa
-    }
-    fn with_coupling(self, c: f64) -> Self {
-        Self { kappa: c }
-    }
-    #[inline]
-    fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
-        // (κ/2) λ1⁻² λ2⁻² is the `c` part of the neo-Hookean form, with the "−3" removed.
-        let mut t = neo_hookean(1.0, 0.0, 0.0, self.kappa, s.l1, s.l2);
-        t.w += 1.5;
-        *d += t;
-    }
+/// An operation on a magnet term of any type: [`visit_magnet`] calls it with the term of
+/// the scene's model, so that code generic over [`MagnetTerm`] is monomorphised per model.
+pub trait MagnetVisitor {
+    type Output;
+    fn visit<M: MagnetTerm>(self, term: M) -> Self::Output;
 }
 
-/// Ideal hard-magnetic Zeeman energy `W = −m λ3 cos φ = −m cos φ /(λ1 λ2)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Zhao2019 {
-    pub m: f64,
-}
-
-impl MagnetTerm for Zhao2019 {
-    const ROTATES: bool = true;
-    fn coupling(&self) -> f64 {
-        self.m
-    }
-    fn with_coupling(self, c: f64) -> Self {
-        Self { m: c }
-    }
-    #[inline]
-    fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
-        let (sin, cos) = s.phi.sin_cos();
-        let (i1, i2) = (1.0 / s.l1, 1.0 / s.l2);
-        let mc = self.m * cos * i1 * i2; // m cos φ λ3
-        let ms = self.m * sin * i1 * i2; // m sin φ λ3
-        *d += EnergyDerivs {
-            w: -mc,
-            d1: mc * i1,
-            d2: mc * i2,
-            dphi: ms,
-            d11: -2.0 * mc * i1 * i1,
-            d12: -mc * i1 * i2,
-            d22: -2.0 * mc * i2 * i2,
-            d1phi: -ms * i1,
-            d2phi: -ms * i2,
-            dphiphi: mc,
-        };
-    }
-}
-
-/// Rotation-based energy `W = −m cos φ`: the magnetisation turns with the material but does
-/// not stretch.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Yan2023 {
-    pub m: f64,
-}
-
-impl MagnetTerm for Yan2023 {
-    const ROTATES: bool = true;
-    fn coupling(&self) -> f64 {
-        self.m
-    }
-    fn with_coupling(self, c: f64) -> Self {
-        Self { m: c }
-    }
-    #[inline]
-    fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
-        let (sin, cos) = s.phi.sin_cos();
-        d.w -= self.m * cos;
-        d.dphi += self.m * sin;
-        d.dphiphi += self.m * cos;
+/// Calls `visitor` with the term of `magnet` ([`NoField`] for `None`). This is the one place
+/// where a model's name becomes a type: a new model is a file in this directory, a variant
+/// of [`MagnetModel`] and its arms here and in [`MagnetModel::name`].
+pub fn visit_magnet<V: MagnetVisitor>(magnet: Option<Magnet>, visitor: V) -> V::Output {
+    let Some(Magnet { model, coupling }) = magnet else {
+        return visitor.visit(NoField);
+    };
+    match model {
+        MagnetModel::Qu2024 => visitor.visit(Qu2024 { kappa: coupling }),
+        MagnetModel::Zhao2019 => visitor.visit(Zhao2019 { m: coupling }),
+        MagnetModel::Yan2023 => visitor.visit(Yan2023 { m: coupling }),
     }
 }
 
