@@ -265,8 +265,9 @@ fn read_csv(file: &Path) -> (String, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(file).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap().to_string();
+    // The last column of history.csv holds intervals, not numbers.
     let numbers = if header == HISTORY_HEADER {
-        6
+        header.split(',').count() - 1
     } else {
         usize::MAX
     };
@@ -285,9 +286,11 @@ fn read_json(file: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
 }
 
-const HISTORY_HEADER: &str =
-    "time,pressure,pole_stretch,pole_height,volume,limit_pressure,wrinkled_intervals";
-const FIELDS_HEADER: &str = "R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2";
+/// The columns of a history with one Maxwell branch (its dashpot stretches at the pole).
+const HISTORY_HEADER: &str = "time,pressure,pole_stretch,pole_height,volume,limit_pressure,\
+                              min_dissipation_rate,pole_xi1_0,pole_xi2_0,wrinkled";
+/// The fields of a membrane with one Maxwell branch.
+const FIELDS_HEADER: &str = "R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2,xi1_0,xi2_0";
 
 #[test]
 fn creep_history_writes_history_csv_and_fields_at_the_output_times() {
@@ -323,7 +326,7 @@ fn creep_history_writes_history_csv_and_fields_at_the_output_times() {
         .map(|l| l.split(',').map(String::from).collect())
         .collect();
     assert!(rows.len() > 5, "{} steps", rows.len());
-    assert!(rows.iter().all(|r| r.len() == 7));
+    assert!(rows.iter().all(|r| r.len() == 10));
     let col = |j: usize| -> Vec<f64> { rows.iter().map(|r| r[j].parse().unwrap()).collect() };
     let (time, height) = (col(0), col(3));
     assert_eq!((time[0], *time.last().unwrap()), (0.0, 10.0));
@@ -505,10 +508,15 @@ fn the_papers_method_finds_the_instability_to_a_time_step() {
     let o = hmem(&["run", "qu.json", "--out", "o"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.path().join("o");
-    // The method has no limit pressure: nan in CSV, null in JSON.
-    let (header, rows) = read_csv(&out.join("history.csv"));
-    assert_eq!(header, HISTORY_HEADER);
-    assert!(rows.iter().all(|r| r[5].is_nan()));
+    // The method has no limit pressure and no dissipation: empty cells in CSV, null in JSON.
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(HISTORY_HEADER));
+    for row in lines {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!((cells[5], cells[6]), ("", ""), "{row}");
+        assert!(cells[..5].iter().all(|c| c.parse::<f64>().is_ok()), "{row}");
+    }
     let result = read_json(&out.join("result.json"));
     assert!(result["history"]["limit_pressure"][0].is_null());
     // Its fields are on its own radial grid.

@@ -1,174 +1,226 @@
 //! Result files: the summary object, `result.json` + `fields.csv` of one equilibrium,
 //! `result.json` + `history.csv` + `fields_t<time>.csv` of a creep history, `curve.json` +
-//! `curve.csv` of an equilibrium curve. All numbers are non-dimensional; a number that is
-//! not defined (NaN) is `null` in JSON and `nan` in CSV.
+//! `curve.csv` of an equilibrium curve. All numbers are non-dimensional. The names of the
+//! columns come from the solver ([`Fields::columns`], [`History::columns`]); a value that a
+//! method does not compute is `null` in JSON and an empty cell in CSV.
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use hmem_solver::history::WRINKLED_NAME;
 use hmem_solver::problem::ERROR_METHOD;
-use hmem_solver::{Curve, Equilibrium, Fields, History, LimitPoint, Method, Report};
+use hmem_solver::{Curve, Equilibrium, Fields, History, HistoryOutcome, LimitPoint, Method, Outcome, Report};
+use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use crate::error::IoError;
-use crate::job::{HistoryOutcome, Outcome};
 use crate::scene::Scene;
 use crate::units::RESULT_UNITS;
-
-/// Columns of `fields.csv` and keys of `result.json`'s `fields`, in order.
-pub const FIELD_COLUMNS: [&str; 11] = [
-    "R", "r", "z", "phi", "lambda1", "lambda2", "lambda3", "s1", "s2", "sigma1", "sigma2",
-];
 
 /// Columns of `curve.csv` and keys of `curve.json`'s `points`, in order.
 pub const CURVE_COLUMNS: [&str; 4] = ["pole_stretch", "pressure", "pole_height", "volume"];
 
-/// Columns of `history.csv`, in order (`result.json`'s `history` has the same keys, with
-/// `wrinkled` for `wrinkled_intervals`, and `min_dissipation_rate`).
-pub const HISTORY_COLUMNS: [&str; 7] = [
-    "time",
-    "pressure",
-    "pole_stretch",
-    "pole_height",
-    "volume",
-    "limit_pressure",
-    "wrinkled_intervals",
-];
-
-/// The scalars of a solved scene (docs/scene.md, "Results").
-pub fn summary(scene: &Scene, report: &Report) -> Value {
-    let eq = &report.equilibrium;
-    let lim = &report.limit;
-    json!({
-        "title": scene.title,
-        "prestretch": scene.prestretch,
-        "control": if scene.pressure.is_some() { "pressure" } else { "pole_stretch" },
-        "pressure": eq.pressure,
-        "pole_stretch": eq.pole_stretch,
-        "pole_height": eq.pole_height,
-        "volume": eq.volume,
-        "limit_pressure": lim.pressure,
-        "limit_pole_stretch": lim.pole_stretch,
-        "limit_pole_height": lim.pole_height,
-        "limit_volume": lim.volume,
-        "wrinkled": report.wrinkled,
-        "error_estimate": report.error_estimate,
-        "error_method": ERROR_METHOD,
-        "stats": {
-            "accepted": report.stats.accepted,
-            "rejected": report.stats.rejected,
-            "rhs_evals": report.stats.rhs_evals,
-        },
-    })
+/// The scalars of a solved scene (docs/scene.md, "Results"). The t = 0 state's keys are
+/// `null` for a history with no equilibrium at t = 0; the history's keys are present for a
+/// history only.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub title: Option<String>,
+    pub prestretch: f64,
+    pub control: &'static str,
+    pub pressure: f64,
+    pub pole_stretch: Option<f64>,
+    pub pole_height: Option<f64>,
+    pub volume: Option<f64>,
+    pub limit_pressure: f64,
+    pub limit_pole_stretch: f64,
+    pub limit_pole_height: f64,
+    pub limit_volume: f64,
+    pub wrinkled: Option<Vec<[f64; 2]>>,
+    pub error_estimate: Option<f64>,
+    pub error_method: &'static str,
+    pub stats: Option<SolveStats>,
+    #[serde(flatten)]
+    pub history: Option<HistorySummary>,
 }
 
-/// The summary of a history (docs/scene.md, "Results"): the t = 0 keys of [`summary`], then
-/// `method`, `status`, `instability_time`, `final` and `history_stats`. Without an
-/// equilibrium at t = 0 (P(0) above the limit pressure) the t = 0 state's keys are `null`.
-pub fn history_summary(scene: &Scene, outcome: &HistoryOutcome) -> Value {
-    let h = &outcome.history;
-    let mut s = match &outcome.initial {
-        Some(report) => summary(scene, report),
-        None => {
-            let lim = &outcome.initial_limit;
-            json!({
-                "title": scene.title,
-                "prestretch": scene.prestretch,
-                "control": "pressure",
-                "pressure": outcome.spec.pressure.value(0.0),
-                "pole_stretch": null,
-                "pole_height": null,
-                "volume": null,
-                "limit_pressure": lim.pressure,
-                "limit_pole_stretch": lim.pole_stretch,
-                "limit_pole_height": lim.pole_height,
-                "limit_volume": lim.volume,
-                "wrinkled": null,
-                "error_estimate": null,
-                "error_method": ERROR_METHOD,
-                "stats": null,
-            })
+/// Work counters of the t = 0 solve.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SolveStats {
+    pub accepted: usize,
+    pub rejected: usize,
+    pub rhs_evals: usize,
+}
+
+/// The keys a history adds to the [`Summary`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HistorySummary {
+    pub method: &'static str,
+    /// `completed` or `instability`.
+    pub status: &'static str,
+    pub instability_time: Option<f64>,
+    /// The last state: the fold state at t_c, or the last accepted step.
+    #[serde(rename = "final")]
+    pub final_state: Option<StateSummary>,
+    pub history_stats: HistoryStatsSummary,
+}
+
+/// The scalars of one state of a history.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StateSummary {
+    pub time: f64,
+    pub pressure: f64,
+    pub pole_stretch: f64,
+    pub pole_height: f64,
+    pub volume: f64,
+}
+
+/// Work counters of a history.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct HistoryStatsSummary {
+    pub steps: usize,
+    pub rejected: usize,
+    pub equilibria: usize,
+    pub radial_nodes: usize,
+}
+
+impl Summary {
+    /// The summary of a scene's outcome.
+    pub fn new(scene: &Scene, outcome: &Outcome) -> Self {
+        match outcome {
+            Outcome::Equilibrium(report) => Self::of_report(scene, report),
+            Outcome::History(h) => Self::of_history(scene, h),
         }
-    };
-    let fixed_steps = matches!(outcome.spec.method, Method::Paper { .. });
-    let last = match (&h.instability, h.final_point()) {
-        // The qu2024 method has no fold state: its instability state is the last step's,
-        // one time step before t_c, and is reported at its own time.
-        (Some(_), Some(p)) if fixed_steps => point_json(p),
-        (Some(i), _) => state_json(i.time, &i.state),
-        (None, Some(p)) => point_json(p),
-        (None, None) => Value::Null,
-    };
-    if let Value::Object(map) = &mut s {
-        map.insert("method".into(), outcome.spec.method.name().into());
-        let status = if outcome.is_unstable() {
-            "instability"
-        } else {
-            "completed"
-        };
-        map.insert("status".into(), status.into());
-        map.insert(
-            "instability_time".into(),
-            json!(h.instability.as_ref().map(|i| i.time)),
-        );
-        map.insert("final".into(), last);
-        map.insert(
-            "history_stats".into(),
-            json!({
-                "steps": h.stats.steps,
-                "rejected": h.stats.rejected,
-                "equilibria": h.stats.equilibria,
-                "radial_nodes": h.stats.radial_nodes,
+    }
+
+    fn of_report(scene: &Scene, report: &Report) -> Self {
+        let eq = &report.equilibrium;
+        let lim = &report.limit;
+        Self {
+            title: scene.title.clone(),
+            prestretch: scene.prestretch,
+            control: if scene.pressure.is_some() {
+                "pressure"
+            } else {
+                "pole_stretch"
+            },
+            pressure: eq.pressure,
+            pole_stretch: Some(eq.pole_stretch),
+            pole_height: Some(eq.pole_height),
+            volume: Some(eq.volume),
+            limit_pressure: lim.pressure,
+            limit_pole_stretch: lim.pole_stretch,
+            limit_pole_height: lim.pole_height,
+            limit_volume: lim.volume,
+            wrinkled: Some(report.wrinkled.clone()),
+            error_estimate: Some(report.error_estimate),
+            error_method: ERROR_METHOD,
+            stats: Some(SolveStats {
+                accepted: report.stats.accepted,
+                rejected: report.stats.rejected,
+                rhs_evals: report.stats.rhs_evals,
             }),
-        );
+            history: None,
+        }
     }
-    s
+
+    fn of_history(scene: &Scene, outcome: &HistoryOutcome) -> Self {
+        let h = &outcome.history;
+        let mut s = match &outcome.initial {
+            Some(report) => Self::of_report(scene, report),
+            None => {
+                let lim = &outcome.initial_limit;
+                Self {
+                    title: scene.title.clone(),
+                    prestretch: scene.prestretch,
+                    control: "pressure",
+                    pressure: outcome.spec.pressure.value(0.0),
+                    pole_stretch: None,
+                    pole_height: None,
+                    volume: None,
+                    limit_pressure: lim.pressure,
+                    limit_pole_stretch: lim.pole_stretch,
+                    limit_pole_height: lim.pole_height,
+                    limit_volume: lim.volume,
+                    wrinkled: None,
+                    error_estimate: None,
+                    error_method: ERROR_METHOD,
+                    stats: None,
+                    history: None,
+                }
+            }
+        };
+        let fixed_steps = matches!(outcome.spec.method, Method::Paper { .. });
+        let point = |p: &hmem_solver::HistoryPoint| StateSummary {
+            time: p.time,
+            pressure: p.pressure,
+            pole_stretch: p.pole_stretch,
+            pole_height: p.pole_height,
+            volume: p.volume,
+        };
+        let final_state = match (&h.instability, h.final_point()) {
+            // The paper's method has no fold state: its instability state is the last
+            // step's, one time step before t_c, and is reported at its own time.
+            (Some(_), Some(p)) if fixed_steps => Some(point(p)),
+            (Some(i), _) => Some(state_summary(i.time, &i.state)),
+            (None, Some(p)) => Some(point(p)),
+            (None, None) => None,
+        };
+        s.history = Some(HistorySummary {
+            method: outcome.spec.method.name(),
+            status: if outcome.is_unstable() {
+                "instability"
+            } else {
+                "completed"
+            },
+            instability_time: h.instability.as_ref().map(|i| i.time),
+            final_state,
+            history_stats: HistoryStatsSummary {
+                steps: h.stats.steps,
+                rejected: h.stats.rejected,
+                equilibria: h.stats.equilibria,
+                radial_nodes: h.stats.radial_nodes,
+            },
+        });
+        s
+    }
+
+    /// The summary as a JSON object.
+    pub fn to_json(&self) -> Value {
+        // A struct of numbers, strings and options always serialises.
+        serde_json::to_value(self).unwrap_or(Value::Null)
+    }
 }
 
-/// [`summary`] or [`history_summary`], whichever the outcome is.
+fn state_summary(time: f64, eq: &Equilibrium) -> StateSummary {
+    StateSummary {
+        time,
+        pressure: eq.pressure,
+        pole_stretch: eq.pole_stretch,
+        pole_height: eq.pole_height,
+        volume: eq.volume,
+    }
+}
+
+/// The summary of a scene's outcome as JSON (what `hmem run --summary` prints).
 pub fn outcome_summary(scene: &Scene, outcome: &Outcome) -> Value {
-    match outcome {
-        Outcome::Equilibrium(report) => summary(scene, report),
-        Outcome::History(h) => history_summary(scene, h),
-    }
-}
-
-/// The scalars of one accepted step (`final` of the summary).
-fn point_json(p: &hmem_solver::HistoryPoint) -> Value {
-    json!({
-        "time": p.time,
-        "pressure": p.pressure,
-        "pole_stretch": p.pole_stretch,
-        "pole_height": p.pole_height,
-        "volume": p.volume,
-    })
-}
-
-/// The scalars of one state at `time` (`final` of the summary).
-fn state_json(time: f64, eq: &Equilibrium) -> Value {
-    json!({
-        "time": time,
-        "pressure": eq.pressure,
-        "pole_stretch": eq.pole_stretch,
-        "pole_height": eq.pole_height,
-        "volume": eq.volume,
-    })
+    Summary::new(scene, outcome).to_json()
 }
 
 /// Writes `dir/result.json` (summary, units, limit point, fields) and `dir/fields.csv`,
 /// creating `dir` if needed.
 pub fn write_result(dir: &Path, scene: &Scene, report: &Report) -> Result<(), IoError> {
-    let columns = field_columns(&report.equilibrium.fields);
-    let mut result = summary(scene, report);
+    let fields = &report.equilibrium.fields;
+    let mut result = Summary::of_report(scene, report).to_json();
     if let Value::Object(map) = &mut result {
         map.insert("units".into(), RESULT_UNITS.into());
         map.insert("limit".into(), limit_json(&report.limit));
-        map.insert("fields".into(), columns_json(&columns));
+        map.insert("fields".into(), fields_json(fields));
     }
     create_dir(dir)?;
     write_json(&dir.join("result.json"), &result)?;
-    write_csv(&dir.join("fields.csv"), &columns)
+    write_fields_csv(&dir.join("fields.csv"), fields)
 }
 
 /// Writes the files of a history to `dir` (created if needed) and returns their paths:
@@ -181,11 +233,8 @@ pub fn write_history(
     outcome: &HistoryOutcome,
 ) -> Result<Vec<PathBuf>, IoError> {
     let h = &outcome.history;
-    let mut result = history_summary(scene, outcome);
-    let initial = outcome
-        .initial
-        .as_ref()
-        .map(|r| field_columns(&r.equilibrium.fields));
+    let mut result = Summary::of_history(scene, outcome).to_json();
+    let initial = outcome.initial.as_ref().map(|r| &r.equilibrium.fields);
     let snapshots: Vec<(String, f64, &Equilibrium)> = h
         .snapshot_times
         .iter()
@@ -195,20 +244,10 @@ pub fn write_history(
     if let Value::Object(map) = &mut result {
         map.insert("units".into(), RESULT_UNITS.into());
         map.insert("limit".into(), limit_json(&outcome.initial_limit));
-        map.insert(
-            "fields".into(),
-            initial.as_ref().map_or(Value::Null, |c| columns_json(c)),
-        );
+        map.insert("fields".into(), initial.map_or(Value::Null, fields_json));
         map.insert("history".into(), history_json(h));
-        map.insert(
-            "snapshots".into(),
-            Value::Array(
-                snapshots
-                    .iter()
-                    .map(|(_, t, eq)| snapshot_json(*t, eq))
-                    .collect(),
-            ),
-        );
+        let snaps = snapshots.iter().map(|(_, t, eq)| snapshot_json(*t, eq));
+        map.insert("snapshots".into(), Value::Array(snaps.collect()));
         map.insert(
             "instability".into(),
             h.instability
@@ -221,9 +260,9 @@ pub fn write_history(
     let file = dir.join("result.json");
     write_json(&file, &result)?;
     written.push(file);
-    if let Some(columns) = &initial {
+    if let Some(fields) = initial {
         let file = dir.join("fields.csv");
-        write_csv(&file, columns)?;
+        write_fields_csv(&file, fields)?;
         written.push(file);
     }
     let file = dir.join("history.csv");
@@ -231,14 +270,14 @@ pub fn write_history(
     written.push(file);
     for (name, _, eq) in &snapshots {
         let file = dir.join(format!("fields_t{name}.csv"));
-        write_csv(&file, &field_columns(&eq.fields))?;
+        write_fields_csv(&file, &eq.fields)?;
         written.push(file);
     }
     if let Some(i) = &h.instability {
-        // The qu2024 method has no fold state when there is no equilibrium at t = 0.
+        // The paper's method has no fold state when there is no equilibrium at t = 0.
         if !i.state.fields.radius.is_empty() {
             let file = dir.join("fields_instability.csv");
-            write_csv(&file, &field_columns(&i.state.fields))?;
+            write_fields_csv(&file, &i.state.fields)?;
             written.push(file);
         }
     }
@@ -246,7 +285,7 @@ pub fn write_history(
 }
 
 /// The `<time>` of `fields_t<time>.csv`: the requested output time nearest to the snapshot's
-/// (the `qu2024` method keeps the step nearest to each output), written as in CSV.
+/// (the paper's method keeps the step nearest to each output), written as in CSV.
 fn snapshot_name(outputs: &[f64], t: f64) -> String {
     let nearest = outputs
         .iter()
@@ -256,71 +295,68 @@ fn snapshot_name(outputs: &[f64], t: f64) -> String {
     csv_number(nearest)
 }
 
+/// `result.json`'s `history`: one array per column of [`History::columns`], then the
+/// wrinkled intervals of each step.
 fn history_json(h: &History) -> Value {
-    let p = &h.points;
-    let column = |f: fn(&hmem_solver::HistoryPoint) -> f64| -> Value {
-        json!(p.iter().map(f).collect::<Vec<f64>>())
-    };
-    json!({
-        "time": column(|q| q.time),
-        "pressure": column(|q| q.pressure),
-        "pole_stretch": column(|q| q.pole_stretch),
-        "pole_height": column(|q| q.pole_height),
-        "volume": column(|q| q.volume),
-        "limit_pressure": column(|q| q.limit_pressure),
-        "wrinkled": p.iter().map(|q| q.wrinkled.clone()).collect::<Vec<_>>(),
-        "min_dissipation_rate": column(|q| q.min_dissipation_rate),
-    })
+    let mut map: Map<String, Value> = h
+        .columns()
+        .into_iter()
+        .map(|(name, values)| (name, json!(values)))
+        .collect();
+    let wrinkled: Vec<_> = h.points.iter().map(|q| q.wrinkled.clone()).collect();
+    map.insert(WRINKLED_NAME.into(), json!(wrinkled));
+    Value::Object(map)
 }
 
 /// Time, scalars and fields of one state (a snapshot, or the fold state).
 fn snapshot_json(time: f64, eq: &Equilibrium) -> Value {
-    let mut v = state_json(time, eq);
+    let mut v = json!(state_summary(time, eq));
     if let Value::Object(map) = &mut v {
         let fields = if eq.fields.radius.is_empty() {
             Value::Null
         } else {
-            columns_json(&field_columns(&eq.fields))
+            fields_json(&eq.fields)
         };
-        map.insert("wrinkled".into(), json!(eq.fields.wrinkled()));
+        map.insert(WRINKLED_NAME.into(), json!(eq.fields.wrinkled()));
         map.insert("fields".into(), fields);
     }
     v
 }
 
-/// `history.csv`: one row per accepted step; the wrinkled intervals as `R0:R1` joined by `;`
-/// (empty when there are none).
+/// `history.csv`: one row per accepted step with the columns of [`History::columns`] (an
+/// empty cell where the method computes no value), then the wrinkled intervals as `R0:R1`
+/// joined by `;` (empty when there are none).
 fn write_history_csv(file: &Path, h: &History) -> Result<(), IoError> {
-    let rows = h.points.iter().map(|q| {
+    let columns = h.columns();
+    let mut header: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+    header.push(WRINKLED_NAME);
+    let rows = h.points.iter().enumerate().map(|(i, q)| {
+        let mut row: Vec<String> = columns
+            .iter()
+            .map(|(_, v)| v[i].map_or(String::new(), csv_number))
+            .collect();
         let intervals: Vec<String> = q
             .wrinkled
             .iter()
             .map(|[a, b]| format!("{}:{}", csv_number(*a), csv_number(*b)))
             .collect();
-        vec![
-            csv_number(q.time),
-            csv_number(q.pressure),
-            csv_number(q.pole_stretch),
-            csv_number(q.pole_height),
-            csv_number(q.volume),
-            csv_number(q.limit_pressure),
-            intervals.join(";"),
-        ]
+        row.push(intervals.join(";"));
+        row
     });
-    write_rows(file, &HISTORY_COLUMNS, rows)
+    write_rows(file, &header, rows)
 }
 
 /// Writes `dir/curve.json` (title, units, limit point, columns) and `dir/curve.csv`,
 /// creating `dir` if needed.
 pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoError> {
     let p = &curve.points;
-    let columns: Vec<(&str, Vec<f64>)> = vec![
-        (CURVE_COLUMNS[0], p.iter().map(|c| c.pole_stretch).collect()),
-        (CURVE_COLUMNS[1], p.iter().map(|c| c.pressure).collect()),
-        (CURVE_COLUMNS[2], p.iter().map(|c| c.pole_height).collect()),
-        (CURVE_COLUMNS[3], p.iter().map(|c| c.volume).collect()),
+    let columns: Vec<(String, Vec<f64>)> = vec![
+        (CURVE_COLUMNS[0].into(), p.iter().map(|c| c.pole_stretch).collect()),
+        (CURVE_COLUMNS[1].into(), p.iter().map(|c| c.pressure).collect()),
+        (CURVE_COLUMNS[2].into(), p.iter().map(|c| c.pole_height).collect()),
+        (CURVE_COLUMNS[3].into(), p.iter().map(|c| c.volume).collect()),
     ];
-    let borrowed: Vec<(&str, &[f64])> = columns.iter().map(|(n, v)| (*n, &v[..])).collect();
+    let borrowed: Vec<(String, &[f64])> = columns.iter().map(|(n, v)| (n.clone(), &v[..])).collect();
     let doc = json!({
         "title": scene.title,
         "prestretch": scene.prestretch,
@@ -333,14 +369,6 @@ pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoErr
     write_csv(&dir.join("curve.csv"), &borrowed)
 }
 
-fn field_columns(f: &Fields) -> Vec<(&'static str, &[f64])> {
-    let arrays: [&[f64]; 11] = [
-        &f.radius, &f.r, &f.z, &f.phi, &f.lambda1, &f.lambda2, &f.lambda3, &f.s1, &f.s2, &f.sigma1,
-        &f.sigma2,
-    ];
-    FIELD_COLUMNS.into_iter().zip(arrays).collect()
-}
-
 fn limit_json(l: &LimitPoint) -> Value {
     json!({
         "pressure": l.pressure,
@@ -350,12 +378,21 @@ fn limit_json(l: &LimitPoint) -> Value {
     })
 }
 
-fn columns_json(columns: &[(&str, &[f64])]) -> Value {
+/// The fields as a JSON object of arrays, named by [`Fields::columns`].
+fn fields_json(f: &Fields) -> Value {
+    columns_json(&f.columns())
+}
+
+fn columns_json(columns: &[(String, &[f64])]) -> Value {
     let map: Map<String, Value> = columns
         .iter()
-        .map(|(name, values)| (name.to_string(), json!(values)))
+        .map(|(name, values)| (name.clone(), json!(values)))
         .collect();
     Value::Object(map)
+}
+
+fn write_fields_csv(file: &Path, f: &Fields) -> Result<(), IoError> {
+    write_csv(file, &f.columns())
 }
 
 /// A number as CSV text: plain decimal where that is short, exponent form otherwise; both
@@ -387,8 +424,8 @@ fn write_json(file: &Path, value: &Value) -> Result<(), IoError> {
     fs::write(file, text).map_err(|source| write_error(file, source))
 }
 
-fn write_csv(file: &Path, columns: &[(&str, &[f64])]) -> Result<(), IoError> {
-    let names: Vec<&str> = columns.iter().map(|(n, _)| *n).collect();
+fn write_csv(file: &Path, columns: &[(String, &[f64])]) -> Result<(), IoError> {
+    let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
     let rows = columns.iter().map(|(_, v)| v.len()).min().unwrap_or(0);
     let rows = (0..rows).map(|i| columns.iter().map(|(_, v)| csv_number(v[i])).collect());
     write_rows(file, &names, rows)

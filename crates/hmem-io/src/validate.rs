@@ -3,10 +3,9 @@
 //! Every error names the JSON path of the field at fault (docs/scene.md lists the rules).
 
 use hmem_physics::{MagnetModel, Material, MaxwellBranch, PhysicsError};
-use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program};
+use hmem_solver::{Control, HistorySpec, Job, Magnet, Method, Problem, Program};
 
 use crate::error::IoError;
-use crate::job::Job;
 use crate::scene::{Loading, MagnetSpec, MaterialSpec, Scene, TimeSpec};
 use crate::units;
 

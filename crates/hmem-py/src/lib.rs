@@ -205,25 +205,34 @@ impl PyScene {
     }
 }
 
-/// The fields of one equilibrium as a dict of float64 arrays on the reference radii.
+/// The fields of one equilibrium as a dict of float64 arrays on the reference radii `R`,
+/// named as in `fields.csv` (the solver's one list of columns).
 fn fields_dict<'py>(py: Python<'py>, f: &Fields) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let columns: [(&str, &Vec<f64>); 11] = [
-        ("radius", &f.radius),
-        ("r", &f.r),
-        ("z", &f.z),
-        ("phi", &f.phi),
-        ("lambda1", &f.lambda1),
-        ("lambda2", &f.lambda2),
-        ("lambda3", &f.lambda3),
-        ("s1", &f.s1),
-        ("s2", &f.s2),
-        ("sigma1", &f.sigma1),
-        ("sigma2", &f.sigma2),
-    ];
-    for (name, values) in columns {
+    for (name, values) in f.columns() {
         d.set_item(name, PyArray1::from_slice(py, values))?;
     }
+    Ok(d)
+}
+
+/// The series of a history as a dict named as in `history.csv`: a float64 array per column
+/// (`None` for a column the method does not compute), and `wrinkled`, a list of intervals
+/// per step.
+fn history_dict<'py>(py: Python<'py>, h: &hmem_solver::History) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, values) in h.columns() {
+        let values: Option<Vec<f64>> = values.into_iter().collect();
+        match values {
+            Some(v) => d.set_item(name, v.into_pyarray(py))?,
+            None => d.set_item(name, py.None())?,
+        }
+    }
+    let wrinkled: Vec<Vec<(f64, f64)>> = h
+        .points
+        .iter()
+        .map(|p| p.wrinkled.iter().map(|w| (w[0], w[1])).collect())
+        .collect();
+    d.set_item(hmem_solver::history::WRINKLED_NAME, wrinkled)?;
     Ok(d)
 }
 
@@ -255,23 +264,7 @@ impl PyResult_ {
                     Some(report) => Some(fields_dict(py, &report.equilibrium.fields)?.unbind()),
                     None => None,
                 };
-                let pts = &h.history.points;
-                let series = PyDict::new(py);
-                let column = |get: fn(&hmem_solver::HistoryPoint) -> f64| {
-                    pts.iter().map(get).collect::<Vec<f64>>().into_pyarray(py)
-                };
-                series.set_item("time", column(|p| p.time))?;
-                series.set_item("pressure", column(|p| p.pressure))?;
-                series.set_item("pole_stretch", column(|p| p.pole_stretch))?;
-                series.set_item("pole_height", column(|p| p.pole_height))?;
-                series.set_item("volume", column(|p| p.volume))?;
-                series.set_item("limit_pressure", column(|p| p.limit_pressure))?;
-                series.set_item("min_dissipation_rate", column(|p| p.min_dissipation_rate))?;
-                let wrinkled: Vec<Vec<(f64, f64)>> = pts
-                    .iter()
-                    .map(|p| p.wrinkled.iter().map(|w| (w[0], w[1])).collect())
-                    .collect();
-                series.set_item("wrinkled", wrinkled)?;
+                let series = history_dict(py, &h.history)?;
                 let snaps = PyList::empty(py);
                 for (t, eq) in h.history.snapshot_times.iter().zip(&h.history.snapshots) {
                     snaps.append((*t, fields_dict(py, &eq.fields)?))?;

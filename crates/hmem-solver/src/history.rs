@@ -7,7 +7,7 @@ use hmem_physics::{MagnetTerm, Material, Membrane};
 
 pub use crate::method::Method;
 use crate::program::Program;
-use crate::solution::Equilibrium;
+use crate::solution::{Equilibrium, xi_name};
 
 /// What a history scene asks for.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,12 +29,34 @@ pub struct HistoryPoint {
     pub pole_stretch: f64,
     pub pole_height: f64,
     pub volume: f64,
-    /// Limit pressure of the current branch (ξ frozen).
-    pub limit_pressure: f64,
+    /// Limit pressure of the current branch (ξ frozen); `None` for a method that does not
+    /// compute it (the paper's).
+    pub limit_pressure: Option<f64>,
+    /// Intervals of R with negative hoop stress σ2.
     pub wrinkled: Vec<[f64; 2]>,
-    /// The smallest branch dissipation rate over the output grid (≥ 0 by the second law).
-    pub min_dissipation_rate: f64,
+    /// The smallest branch dissipation rate over the output grid (≥ 0 by the second law);
+    /// `None` for a method that does not compute it (the paper's).
+    pub min_dissipation_rate: Option<f64>,
+    /// The dashpot stretches at the pole, one per component (ξ1, ξ2 of each branch, as in
+    /// [`crate::Fields::xi`]).
+    pub pole_xi: Vec<f64>,
 }
+
+/// Names of the numeric columns of a history, in output order, before the pole dashpot
+/// stretches (`pole_` + [`xi_name`]) and the wrinkled intervals (`wrinkled`). Every writer
+/// takes its names from [`History::columns`].
+pub const HISTORY_NAMES: [&str; 7] = [
+    "time",
+    "pressure",
+    "pole_stretch",
+    "pole_height",
+    "volume",
+    "limit_pressure",
+    "min_dissipation_rate",
+];
+
+/// The name of the column of wrinkled intervals.
+pub const WRINKLED_NAME: &str = "wrinkled";
 
 /// The state where equilibrium is lost.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,14 +115,41 @@ impl History {
             pole_stretch: eq.pole_stretch,
             pole_height: eq.pole_height,
             volume: eq.volume,
-            limit_pressure: limit_pressure.unwrap_or(f64::NAN),
+            limit_pressure,
             wrinkled: eq.fields.wrinkled(),
-            min_dissipation_rate: min_dissipation_rate.unwrap_or(f64::NAN),
+            min_dissipation_rate,
+            pole_xi: eq.fields.xi.iter().filter_map(|c| c.first().copied()).collect(),
         });
         if snapshot {
             self.snapshots.push(eq.clone());
             self.snapshot_times.push(time);
         }
+    }
+
+    /// The numeric columns in output order ([`HISTORY_NAMES`], then the dashpot stretches at
+    /// the pole), one value per accepted step; `None` where a method does not compute one.
+    pub fn columns(&self) -> Vec<(String, Vec<Option<f64>>)> {
+        let p = &self.points;
+        let fixed: [Vec<Option<f64>>; 7] = [
+            p.iter().map(|q| Some(q.time)).collect(),
+            p.iter().map(|q| Some(q.pressure)).collect(),
+            p.iter().map(|q| Some(q.pole_stretch)).collect(),
+            p.iter().map(|q| Some(q.pole_height)).collect(),
+            p.iter().map(|q| Some(q.volume)).collect(),
+            p.iter().map(|q| q.limit_pressure).collect(),
+            p.iter().map(|q| q.min_dissipation_rate).collect(),
+        ];
+        let width = p.first().map_or(0, |q| q.pole_xi.len());
+        let xi = (0..width).map(|c| {
+            let name = format!("pole_{}", xi_name(c));
+            (name, p.iter().map(|q| q.pole_xi.get(c).copied()).collect())
+        });
+        HISTORY_NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .zip(fixed)
+            .chain(xi)
+            .collect()
     }
 
     /// The last accepted step (before t_c, or at `end`); the fold state itself is

@@ -20,6 +20,7 @@ pub mod roots;
 pub mod shooting;
 pub mod solution;
 pub mod sphere;
+pub mod study;
 pub mod sweep;
 
 pub use error::{ErrorKind, SolverError};
@@ -35,4 +36,5 @@ pub use problem::{
 pub use program::Program;
 pub use shooting::{Shooting, uniform_grid};
 pub use solution::{Equilibrium, Fields, LimitPoint};
+pub use study::{HistoryOutcome, Job, Outcome};
 pub use sweep::{SweepPoint, SweepState, sweep};

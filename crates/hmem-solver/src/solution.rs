@@ -1,6 +1,20 @@
 //! An equilibrium state along the reference radius, and what is read off it.
 
+use crate::internal::InternalState;
 use crate::meridian::Recorded;
+
+/// Names of the fixed columns of [`Fields`], in output order. Every writer (CSV, JSON,
+/// Python, figures) takes its names from [`Fields::columns`], which adds the dashpot
+/// stretches after these.
+pub const FIELD_NAMES: [&str; 11] = [
+    "R", "r", "z", "phi", "lambda1", "lambda2", "lambda3", "s1", "s2", "sigma1", "sigma2",
+];
+
+/// The name of internal variable `component` (0, 1, … = ξ1, ξ2 of branch 0, then of branch
+/// 1, …): `xi1_0`, `xi2_0`, `xi1_1`, … (the branch index as in `material.maxwell[i]`).
+pub fn xi_name(component: usize) -> String {
+    format!("xi{}_{}", component % 2 + 1, component / 2)
+}
 
 /// The fields of one equilibrium on the reference radii `radius` (docs/model.md §2; stresses / G).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -18,6 +32,9 @@ pub struct Fields {
     /// True stresses σ_i = λ_i s_i.
     pub sigma1: Vec<f64>,
     pub sigma2: Vec<f64>,
+    /// Dashpot stretches at each radius, one vector per component (ξ1, ξ2 of each branch in
+    /// order; see [`xi_name`]); empty for a hyperelastic membrane.
+    pub xi: Vec<Vec<f64>>,
 }
 
 impl Fields {
@@ -43,6 +60,40 @@ impl Fields {
             f.sigma2.push(s.l2 * l.energy.d2);
         }
         f
+    }
+
+    /// Fills the dashpot stretches from the internal state the equilibrium was solved under.
+    pub(crate) fn with_internal(mut self, state: &impl InternalState) -> Self {
+        let w = state.len();
+        let mut at = vec![1.0; w];
+        self.xi = vec![Vec::with_capacity(self.radius.len()); w];
+        for &radius in &self.radius {
+            state.at(radius, &mut at);
+            for (column, &x) in self.xi.iter_mut().zip(&at) {
+                column.push(x);
+            }
+        }
+        self
+    }
+
+    /// The columns in output order: [`FIELD_NAMES`], then the dashpot stretches.
+    pub fn columns(&self) -> Vec<(String, &[f64])> {
+        let fixed: [&[f64]; 11] = [
+            &self.radius,
+            &self.r,
+            &self.z,
+            &self.phi,
+            &self.lambda1,
+            &self.lambda2,
+            &self.lambda3,
+            &self.s1,
+            &self.s2,
+            &self.sigma1,
+            &self.sigma2,
+        ];
+        let names = FIELD_NAMES.iter().map(|n| n.to_string());
+        let xi = self.xi.iter().enumerate().map(|(c, v)| (xi_name(c), &v[..]));
+        names.zip(fixed).chain(xi).collect()
     }
 
     /// Mirrors the state through the plane of the ring (z → −z, φ → −φ): the solution for −P.

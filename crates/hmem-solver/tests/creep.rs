@@ -32,7 +32,8 @@ fn initial_state_is_the_modulus_one_membrane_and_the_long_time_state_the_spring_
     let first = &h.points[0];
     let elastic = solve(&hyper(1.0, 0.8, 1e-10)).unwrap();
     assert!((first.pole_height - elastic.equilibrium.pole_height).abs() < 1e-8);
-    assert!((first.limit_pressure - elastic.limit.pressure).abs() < 1e-8);
+    let limit = first.limit_pressure.expect("the adaptive method computes the limit pressure");
+    assert!((limit - elastic.limit.pressure).abs() < 1e-8);
     // W = ga W_nh: the relaxed membrane at P is the modulus-one membrane at P / ga.
     let relaxed = solve(&hyper(1.0, 0.8 / 0.5, 1e-10)).unwrap();
     let last = h.final_point().unwrap();
@@ -102,15 +103,11 @@ fn dissipation_is_non_negative_at_every_accepted_step() {
         let h = run(&problem, &spec);
         assert!(h.points.len() > 5);
         for pt in &h.points[1..] {
-            assert!(
-                pt.min_dissipation_rate >= 0.0,
-                "D = {} at t = {}",
-                pt.min_dissipation_rate,
-                pt.time
-            );
+            let d = pt.min_dissipation_rate.expect("the adaptive method computes D");
+            assert!(d >= 0.0, "D = {d} at t = {}", pt.time);
         }
         assert!(
-            h.points[1].min_dissipation_rate > 0.0,
+            h.points[1].min_dissipation_rate.is_some_and(|d| d > 0.0),
             "creep must dissipate"
         );
     }
@@ -198,7 +195,7 @@ fn settles(problem: &Problem, spec: &HistorySpec) {
         Ok(h) => {
             for pt in &h.points {
                 assert!(
-                    pt.pole_height.is_finite() && pt.limit_pressure.is_finite(),
+                    pt.pole_height.is_finite() && pt.limit_pressure.is_some_and(f64::is_finite),
                     "{pt:?}"
                 );
             }

@@ -69,7 +69,7 @@ proptest! {
         match history(&p, &spec, &mut |_| {}) {
             Ok(h) => {
                 for pt in &h.points {
-                    prop_assert!(pt.pole_height.is_finite() && pt.limit_pressure.is_finite());
+                    prop_assert!(pt.pole_height.is_finite() && pt.limit_pressure.is_some_and(f64::is_finite));
                 }
             }
             Err(e) => prop_assert!(!e.to_string().is_empty()),

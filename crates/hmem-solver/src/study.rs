@@ -1,10 +1,12 @@
-//! What a scene asks for, in solver terms ([`Job`], built by [`crate::Scene::to_job`]), and
-//! running it ([`Job::run`]): the equilibrium at t = 0 and, for a scene with `time`, the
-//! creep history from it.
+//! What a scene asks for, in solver terms ([`Job`]; `hmem_io::Scene::to_job` builds one from
+//! a scene file), and running it ([`Job::run`]): the equilibrium at t = 0 and, for a scene
+//! with `time`, the creep history from it. The application layer that the command line,
+//! the Python module, the figures and the validation share.
 
-use hmem_solver::{
-    Control, History, HistorySpec, LimitPoint, Problem, Report, SolverError,
-};
+use crate::error::SolverError;
+use crate::history::{History, HistorySpec};
+use crate::problem::{Control, Problem, Report};
+use crate::solution::LimitPoint;
 
 /// A validated scene: the problem at t = 0 and, if the scene has `time`, its history.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,22 +51,22 @@ impl Job {
     /// progress bar); an instability is an outcome, not an error.
     pub fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<Outcome, SolverError> {
         let Some(spec) = &self.history else {
-            return hmem_solver::solve(&self.problem).map(Outcome::Equilibrium);
+            return crate::solve(&self.problem).map(Outcome::Equilibrium);
         };
         debug_assert!(matches!(self.problem.control, Control::Pressure(_)));
-        let (initial, initial_limit) = match hmem_solver::solve(&self.problem) {
+        let (initial, initial_limit) = match crate::solve(&self.problem) {
             Ok(report) => {
                 let limit = report.limit;
                 (Some(report), limit)
             }
             // No equilibrium at t = 0: the history reports the instability at t = 0; the
-            // summary still gives the limit point (the flat state and the limit point only).
+            // summary still gives the limit point.
             Err(SolverError::AboveLimitPressure { .. }) => {
-                (None, hmem_solver::curve(&self.problem, 2, 1.0)?.limit)
+                (None, crate::limit_point(&self.problem)?)
             }
             Err(e) => return Err(e),
         };
-        let history = hmem_solver::history(&self.problem, spec, progress)?;
+        let history = crate::history(&self.problem, spec, progress)?;
         Ok(Outcome::History(HistoryOutcome {
             spec: spec.clone(),
             initial,
