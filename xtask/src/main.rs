@@ -1,7 +1,10 @@
-//! Repository tasks: `cargo xtask validate [--update]`, `cargo xtask bench [--quick]`.
+//! Repository tasks: `cargo xtask validate [--update]`, `cargo xtask bench [--quick]`; the
+//! tidy checks (`tidy.rs`) run as tests of this crate.
 
 mod bench;
 mod python;
+#[cfg(test)]
+mod tidy;
 mod validate;
 
 use clap::{Parser, Subcommand};

@@ -6,8 +6,8 @@
 use anyhow::{Context, Result, bail};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{
-    Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium,
-    equilibrium_paper, history, limit_point, sweep,
+    Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium, equilibrium_paper,
+    history, limit_point, sweep,
 };
 
 use crate::report::{Case, relative_error};
@@ -316,7 +316,15 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         );
     }
     for &m in &l.sweep_radial_steps {
-        let run = || volumes(Method::Paper { time_step: 1.0, radial_steps: m }, 1e-10);
+        let run = || {
+            volumes(
+                Method::Paper {
+                    time_step: 1.0,
+                    radial_steps: m,
+                },
+                1e-10,
+            )
+        };
         timed(
             &mut case,
             l,

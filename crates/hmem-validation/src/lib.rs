@@ -83,7 +83,10 @@ pub fn compare(
     // pool cannot be built: the same rows, only the parallelism differs). The indexed collect
     // keeps the file order, so the first error reported is the first in that order.
     let run = || -> Vec<Result<Vec<Row>, ValidationError>> {
-        files.par_iter().map(|file| compare_one(scenes, file)).collect()
+        files
+            .par_iter()
+            .map(|file| compare_one(scenes, file))
+            .collect()
     };
     let results = match rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
