@@ -13,7 +13,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use hmem_io::{HistoryOutcome, IoError, Job, Outcome, Scene};
-use hmem_solver::{Method, Report, SolverError};
+use hmem_solver::{ErrorKind, Method, Report, SolverError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 mod figures;
@@ -51,12 +51,11 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Number of points, the flat state included.
-        #[arg(long, value_name = "N", default_value_t = 81,
-              value_parser = clap::value_parser!(u32).range(2..=100_000))]
-        points: u32,
+        #[arg(long, value_name = "N", default_value_t = 81)]
+        points: usize,
         /// How far to trace, as a multiple of the limit point's pole stretch minus the
         /// pre-stretch (1.5 goes half as far again past the limit point).
-        #[arg(long, value_name = "X", default_value_t = 1.5, value_parser = positive)]
+        #[arg(long, value_name = "X", default_value_t = 1.5)]
         overshoot: f64,
     },
     /// Compute and draw the result figures of Qu, Chen & Wang 2024 (and `models`, the three
@@ -133,7 +132,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             overshoot,
         } => {
             let (scene, job) = load(&file)?;
-            let curve = hmem_solver::curve(&job.problem, points as usize, overshoot)
+            let curve = hmem_solver::curve(&job.problem, points, overshoot)
                 .with_context(|| file.display().to_string())?;
             let dir = out.unwrap_or_else(|| default_dir(&file));
             hmem_io::write_curve(&dir, &scene, &curve)?;
@@ -249,13 +248,6 @@ fn default_dir(scene: &Path) -> PathBuf {
     Path::new("out").join(stem)
 }
 
-fn positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        _ => Err(format!("expected a positive number, got `{s}`")),
-    }
-}
-
 /// 2 when the input is at fault, 1 otherwise.
 fn exit_status(e: &anyhow::Error) -> u8 {
     if let Some(io) = e.downcast_ref::<IoError>() {
@@ -270,21 +262,8 @@ fn exit_status(e: &anyhow::Error) -> u8 {
     1
 }
 
-/// Solver errors that say the scene has no solution (or could not have been accepted),
-/// as opposed to a root finder that did not converge, worth reporting as a bug. A failed
-/// shot counts as the input's: the state left the tensile domain where membrane theory holds.
+/// Solver errors that say the scene is at fault or has no solution, as opposed to a root
+/// finder that did not converge, worth reporting as a bug.
 fn caused_by_input(e: &SolverError) -> bool {
-    matches!(
-        e,
-        SolverError::AboveLimitPressure { .. }
-            | SolverError::Tolerance(_)
-            | SolverError::Prestretch(_)
-            | SolverError::PoleStretch { .. }
-            | SolverError::NotFinite(_)
-            | SolverError::NoPressure { .. }
-            | SolverError::NoLimitPoint { .. }
-            | SolverError::Shot { .. }
-            | SolverError::CompressedPole { .. }
-            | SolverError::Program(_)
-    )
+    e.kind() != ErrorKind::NotConverged
 }

@@ -17,10 +17,7 @@
 use std::path::Path;
 
 use hmem_io::{Job, Loading, Outcome, Scene};
-use hmem_physics::{
-    MagnetModel, MagnetTerm, Membrane, NoField, Qu2024, Stretch, Yan2023, Zhao2019,
-};
-use hmem_solver::{Equilibrium, Fields, HistorySpec, Magnet, Method, Problem, SolverError};
+use hmem_solver::{Equilibrium, ErrorKind, Fields, HistorySpec, Method, SolverError};
 use rayon::prelude::*;
 
 use crate::catalog::{
@@ -304,9 +301,7 @@ pub fn compute(
             (Content::Lines(curves), Wiring::Lines(w)) => {
                 let mut lines = Vec::new();
                 for (curve, runs) in curves.iter().zip(w) {
-                    lines.extend(read_curve(
-                        figure, scene_dir, curve, runs, &jobs, &outcomes,
-                    )?);
+                    lines.extend(read_curve(figure, scene_dir, curve, runs, &outcomes)?);
                 }
                 Plotted::Lines(lines)
             }
@@ -489,11 +484,8 @@ fn prepare(
 /// Failures that only say there is no equilibrium at this point of a sweep.
 fn no_equilibrium(e: &SolverError) -> bool {
     matches!(
-        e,
-        SolverError::AboveLimitPressure { .. }
-            | SolverError::Shot { .. }
-            | SolverError::CompressedPole { .. }
-            | SolverError::NoPressure { .. }
+        e.kind(),
+        ErrorKind::NoEquilibrium | ErrorKind::NoTensionState
     )
 }
 
@@ -502,7 +494,6 @@ fn read_curve(
     dir: &Path,
     curve: &Curve,
     runs: &CurveRuns,
-    jobs: &[Job],
     outcomes: &[Result<Solved, SolverError>],
 ) -> Result<Vec<Line>, FigureError> {
     let failed = |error: SolverError| FigureError::Solver {
@@ -548,9 +539,7 @@ fn read_curve(
                             "a pole history is plotted but the scene has no `time`",
                         ));
                     };
-                    let spec = &h.spec;
-                    let problem = &jobs[*i].problem;
-                    Ok(vec![pole_history(&curve.label, h, *q, problem, spec)])
+                    Ok(vec![pole_history(&curve.label, h, *q, &h.spec)])
                 }
                 Series::Profile { x, y, at } => Ok(profiles(&curve.label, outcome, *x, *y, *at)),
                 Series::PressureSweep { .. } => Ok(Vec::new()),
@@ -608,7 +597,6 @@ fn pole_history(
     label: &str,
     h: &hmem_io::HistoryOutcome,
     q: Quantity,
-    problem: &Problem,
     spec: &HistorySpec,
 ) -> Line {
     let hist = &h.history;
@@ -631,7 +619,7 @@ fn pole_history(
             .snapshot_times
             .iter()
             .zip(&hist.snapshots)
-            .filter_map(|(&t, eq)| pole_field(eq, t, q, problem, spec).map(|v| (t, v)))
+            .filter_map(|(&t, eq)| pole_field(eq, q).map(|v| (t, v)))
             .collect(),
         _ => Vec::new(),
     };
@@ -639,7 +627,7 @@ fn pole_history(
         let v = match q {
             Quantity::Lambda1 => Some(i.state.pole_stretch),
             Quantity::Height => Some(i.state.pole_height),
-            _ => pole_field(&i.state, i.time, q, problem, spec),
+            _ => pole_field(&i.state, q),
         };
         if let Some(v) = v {
             points.push((i.time, v));
@@ -653,84 +641,13 @@ fn pole_history(
     }
 }
 
-/// σ1* or ξ at the pole of a state at time t.
-fn pole_field(
-    eq: &Equilibrium,
-    t: f64,
-    q: Quantity,
-    problem: &Problem,
-    spec: &HistorySpec,
-) -> Option<f64> {
+/// σ1* or ξ (of the first branch; ξ1 = ξ2 at the pole) at the pole of a state.
+fn pole_field(eq: &Equilibrium, q: Quantity) -> Option<f64> {
     match q {
         Quantity::Sigma1 => eq.fields.sigma1.first().copied(),
-        Quantity::Xi => {
-            let s1 = eq.fields.s1.first().copied()?;
-            let magnet = problem.magnet.map(|m| Magnet {
-                coupling: spec.coupling.as_ref().map_or(m.coupling, |c| c.value(t)),
-                ..m
-            });
-            pole_dashpot_stretch(problem, magnet, eq.pole_stretch, s1)
-        }
+        Quantity::Xi => eq.fields.xi.first()?.first().copied(),
         _ => None,
     }
-}
-
-/// ξ at the pole from the pole stretch λ0 and nominal stress s1: the root of
-/// s1(λ0, λ0, φ = 0; ξ, ξ) = s1 (one Maxwell branch). s1 decreases with ξ.
-pub fn pole_dashpot_stretch(
-    problem: &Problem,
-    magnet: Option<Magnet>,
-    l0: f64,
-    s1: f64,
-) -> Option<f64> {
-    if problem.material.branches().len() != 1 || !(l0 > 0.0) || !s1.is_finite() {
-        return None;
-    }
-    let material = problem.material.clone();
-    let stretch = Stretch::equibiaxial(l0);
-    let residual: Box<dyn Fn(f64) -> f64> = match magnet {
-        None => {
-            let m = Membrane::new(material, NoField);
-            Box::new(move |xi| m.energy(&stretch, &[xi, xi]).d1 - s1)
-        }
-        Some(Magnet { model, coupling }) => match model {
-            MagnetModel::Qu2024 => {
-                energy_residual(material, Qu2024 { kappa: coupling }, stretch, s1)
-            }
-            MagnetModel::Zhao2019 => {
-                energy_residual(material, Zhao2019 { m: coupling }, stretch, s1)
-            }
-            MagnetModel::Yan2023 => energy_residual(material, Yan2023 { m: coupling }, stretch, s1),
-        },
-    };
-    // ξ lies between 1 (unrelaxed) and λ0 (fully relaxed); bracket generously.
-    let (mut lo, mut hi) = (0.5_f64.min(1.0 / l0), 2.0 * l0.max(1.0));
-    let (flo, fhi) = (residual(lo), residual(hi));
-    if !(flo > 0.0 && fhi < 0.0) {
-        return None;
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if residual(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-14 * hi {
-            break;
-        }
-    }
-    Some(0.5 * (lo + hi))
-}
-
-fn energy_residual<M: MagnetTerm>(
-    material: hmem_physics::Material,
-    magnet: M,
-    stretch: Stretch,
-    s1: f64,
-) -> Box<dyn Fn(f64) -> f64> {
-    let m = Membrane::new(material, magnet);
-    Box::new(move |xi| m.energy(&stretch, &[xi, xi]).d1 - s1)
 }
 
 /// Profiles of a scene's states (module docs).

@@ -3,23 +3,46 @@
 //! Every error names the JSON path of the field at fault (docs/scene.md lists the rules).
 
 use hmem_physics::{MagnetModel, Material, MaxwellBranch, PhysicsError};
-use hmem_solver::{Control, HistorySpec, Job, Magnet, Method, Problem, Program};
+use hmem_solver::rules::{self, Input};
+use hmem_solver::{Control, HistorySpec, Job, Magnet, Method, Problem, Program, SolverError};
 
 use crate::error::IoError;
 use crate::scene::{Loading, MagnetSpec, MaterialSpec, Scene, TimeSpec};
 use crate::units;
 
-/// Largest output grid accepted: enough for any plot, small enough never to exhaust memory.
-pub const MAX_OUTPUT_POINTS: usize = 100_000;
+pub use hmem_solver::rules::{MAX_OUTPUT_POINTS, MAX_RADIAL_STEPS, MAX_TIME_STEPS, MAX_TOLERANCE};
 
-/// Largest tolerance accepted (the solver's own bound).
-pub const MAX_TOLERANCE: f64 = 0.1;
-
-/// Largest number of fixed time steps (`time.end / time.time_step`) of the `qu2024` method.
-pub const MAX_TIME_STEPS: f64 = 1e6;
-
-/// Largest `time.radial_steps` of the `qu2024` method.
-pub const MAX_RADIAL_STEPS: usize = 100_000;
+/// A solver rule's error at the JSON path of `input` in a scene (`program`: the path of the
+/// loading program a program error concerns, and whether it is a program or a constant).
+fn at_path(e: SolverError, program: Option<(&str, bool)>) -> IoError {
+    let SolverError::InvalidInput { input, message } = e else {
+        return IoError::scene("", e.to_string());
+    };
+    let path = match input {
+        Input::Prestretch => "prestretch".to_string(),
+        Input::PoleStretch => "pole_stretch".into(),
+        Input::Pressure => "pressure".into(),
+        Input::Tolerance => "tolerance".into(),
+        Input::OutputPoints => "output_points".into(),
+        Input::End => "time.end".into(),
+        Input::OutputTime(i) => format!("time.outputs[{i}]"),
+        Input::TimeStep => "time.time_step".into(),
+        Input::RadialSteps => "time.radial_steps".into(),
+        Input::Coupling => "magnet.coupling".into(),
+        Input::CurvePoints | Input::Overshoot => String::new(),
+        Input::Program => program.map_or(String::new(), |(p, _)| p.to_string()),
+        Input::ProgramPoint { index, part } => match program {
+            // A constant is a program of one point: the error is the constant's.
+            Some((p, false)) => p.to_string(),
+            Some((p, true)) => match part {
+                Some(part) => format!("{p}[{index}][{part}]"),
+                None => format!("{p}[{index}]"),
+            },
+            None => String::new(),
+        },
+    };
+    IoError::scene(path, message)
+}
 
 impl Scene {
     /// Checks the scene and builds the equilibrium problem at t = 0 it describes (for a
@@ -32,12 +55,7 @@ impl Scene {
     /// with `time`, the creep history.
     pub fn to_job(&self) -> Result<Job, IoError> {
         let prestretch = finite("prestretch", self.prestretch)?;
-        if prestretch < 1.0 {
-            return Err(IoError::scene(
-                "prestretch",
-                format!("pre-stretch must be at least 1, got {prestretch}"),
-            ));
-        }
+        rules::prestretch(prestretch).map_err(|e| at_path(e, None))?;
         let has_time = self.time.is_some();
         let pressure = match &self.pressure {
             Some(load) => Some(loading("pressure", load, has_time)?),
@@ -45,21 +63,8 @@ impl Scene {
         };
         let control = control(self, pressure.as_ref().map(|p| p.value(0.0)), prestretch)?;
         let tolerance = finite("tolerance", self.tolerance)?;
-        if !(tolerance > 0.0 && tolerance <= MAX_TOLERANCE) {
-            return Err(IoError::scene(
-                "tolerance",
-                format!("tolerance must be in (0, {MAX_TOLERANCE}], got {tolerance}"),
-            ));
-        }
-        if !(2..=MAX_OUTPUT_POINTS).contains(&self.output_points) {
-            return Err(IoError::scene(
-                "output_points",
-                format!(
-                    "output points must be between 2 and {MAX_OUTPUT_POINTS}, got {}",
-                    self.output_points
-                ),
-            ));
-        }
+        rules::tolerance(tolerance).map_err(|e| at_path(e, None))?;
+        rules::output_points(self.output_points).map_err(|e| at_path(e, None))?;
         let material = material(self.material.as_ref())?;
         let (magnet, coupling) = match &self.magnet {
             Some(spec) => {
@@ -80,25 +85,17 @@ impl Scene {
                 let pressure = pressure.ok_or_else(|| {
                     IoError::scene("", "a time history needs `pressure` (load control)")
                 })?;
-                if let Some(i) = pressure.values().position(|p| p < 0.0) {
-                    // The creep solver's own rule (hmem_solver::history), given a path here.
-                    let path = match &self.pressure {
-                        Some(Loading::Program(_)) => format!("pressure[{i}][1]"),
-                        _ => "pressure".into(),
-                    };
-                    return Err(IoError::scene(
-                        path,
-                        "a creep history needs P >= 0 at all times (for suction, mirror the \
-                         scene: the state for -P is the mirror image of that for P)",
-                    ));
-                }
-                Some(HistorySpec {
+                let is_program = matches!(&self.pressure, Some(Loading::Program(_)));
+                let spec = HistorySpec {
                     end,
                     outputs,
                     pressure,
                     coupling,
                     method,
-                })
+                };
+                spec.check()
+                    .map_err(|e| at_path(e, Some(("pressure", is_program))))?;
+                Some(spec)
             }
             None => None,
         };
@@ -139,28 +136,8 @@ fn loading(path: &str, load: &Loading, has_time: bool) -> Result<Program, IoErro
              number to solve at t = 0",
         ));
     }
-    if points.is_empty() {
-        return Err(IoError::scene(
-            path,
-            "a loading program needs at least one point `[t, value]`",
-        ));
-    }
-    for (i, &[t, v]) in points.iter().enumerate() {
-        finite(&format!("{path}[{i}][0]"), t)?;
-        finite(&format!("{path}[{i}][1]"), v)?;
-        if i > 0 && t <= points[i - 1][0] {
-            return Err(IoError::scene(
-                format!("{path}[{i}]"),
-                format!(
-                    "the times of a loading program must increase: t = {t} does not follow \
-                     t = {}",
-                    points[i - 1][0]
-                ),
-            ));
-        }
-    }
     Program::new(points.iter().map(|&[t, v]| (t, v)).collect())
-        .map_err(|e| IoError::scene(path, e.to_string()))
+        .map_err(|e| at_path(e, Some((path, true))))
 }
 
 /// JSON has no NaN or infinity, but a number too large for f64 may still arrive as one.
@@ -181,12 +158,7 @@ fn control(scene: &Scene, pressure: Option<f64>, prestretch: f64) -> Result<Cont
         (Some(p), None) => Ok(Control::Pressure(p)),
         (None, Some(l0)) => {
             let l0 = finite("pole_stretch", l0)?;
-            if l0 <= prestretch {
-                return Err(IoError::scene(
-                    "pole_stretch",
-                    format!("pole stretch must exceed the pre-stretch {prestretch}, got {l0}"),
-                ));
-            }
+            rules::pole_stretch(l0, prestretch).map_err(|e| at_path(e, None))?;
             Ok(Control::PoleStretch(l0))
         }
         (Some(_), Some(_)) => Err(IoError::scene(
@@ -365,17 +337,12 @@ fn positive(path: &str, what: &str, value: f64) -> Result<f64, IoError> {
 
 /// End time, output times and method of a history.
 fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
-    let end = positive("time.end", "end time", time.end)?;
+    let end = finite("time.end", time.end)?;
+    rules::end_time(end).map_err(|e| at_path(e, None))?;
     for (i, &t) in time.outputs.iter().enumerate() {
-        let path = format!("time.outputs[{i}]");
-        let t = finite(&path, t)?;
-        if !(0.0..=end).contains(&t) {
-            return Err(IoError::scene(
-                path,
-                format!("output time must be in [0, {end}] (the end time), got {t}"),
-            ));
-        }
+        finite(&format!("time.outputs[{i}]"), t)?;
     }
+    rules::output_times(&time.outputs, end).map_err(|e| at_path(e, None))?;
     let method = match time.method.as_str() {
         "adaptive" => {
             for (key, given) in [
@@ -401,30 +368,14 @@ fn check_time(time: &TimeSpec) -> Result<(f64, Vec<f64>, Method), IoError> {
                     "missing field `time_step`, needed by the `paper` method",
                 ));
             };
-            let time_step = positive("time.time_step", "time step", dt)?;
-            if end / time_step > MAX_TIME_STEPS {
-                return Err(IoError::scene(
-                    "time.time_step",
-                    format!(
-                        "time step {time_step} gives more than {MAX_TIME_STEPS:e} steps to the \
-                         end time {end}"
-                    ),
-                ));
-            }
+            let time_step = finite("time.time_step", dt)?;
             let Some(radial_steps) = time.radial_steps else {
                 return Err(IoError::scene(
                     "time",
                     "missing field `radial_steps`, needed by the `paper` method",
                 ));
             };
-            if !(2..=MAX_RADIAL_STEPS).contains(&radial_steps) {
-                return Err(IoError::scene(
-                    "time.radial_steps",
-                    format!(
-                        "radial steps must be between 2 and {MAX_RADIAL_STEPS}, got {radial_steps}"
-                    ),
-                ));
-            }
+            rules::paper_steps(time_step, radial_steps, end).map_err(|e| at_path(e, None))?;
             Method::Paper {
                 time_step,
                 radial_steps,

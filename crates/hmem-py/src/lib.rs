@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use hmem_io::{IoError, Job, Outcome};
-use hmem_solver::{Fields, SolverError as SolveError};
+use hmem_solver::{ErrorKind, Fields, SolverError as SolveError};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
@@ -79,6 +79,7 @@ fn solver_error(py: Python<'_>, e: SolveError) -> PyErr {
                 Err(e) => e,
             }
         }
+        other if other.kind() == ErrorKind::InvalidInput => PyValueError::new_err(other.to_string()),
         other => SolverError::new_err(other.to_string()),
     }
 }
@@ -494,23 +495,14 @@ fn run(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<PyResult_> {
 fn curve(
     py: Python<'_>,
     scene: &Bound<'_, PyAny>,
-    points: i64,
+    points: usize,
     overshoot: f64,
 ) -> PyResult<PyCurve> {
-    if !(2..=100_000).contains(&points) {
-        return Err(PyValueError::new_err(format!(
-            "points must be in 2..=100000, got {points}"
-        )));
-    }
-    if !(overshoot.is_finite() && overshoot > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "overshoot must be a positive number, got {overshoot}"
-        )));
-    }
+    // `hmem_solver::curve` checks `points` and `overshoot` (a ValueError here).
     let scene = PyScene::extract(scene)?;
     let problem = &scene.job.problem;
     let c = py
-        .detach(|| hmem_solver::curve(problem, points as usize, overshoot))
+        .detach(|| hmem_solver::curve(problem, points, overshoot))
         .map_err(|e| solver_error(py, e))?;
     let col = |get: fn(&hmem_solver::CurvePoint) -> f64| {
         c.points

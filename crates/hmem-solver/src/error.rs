@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::rules::Input;
+
 /// Whose fault an error is, and so what a caller does next: fix the input, accept that the
 /// scene has no equilibrium there, or report the numerics. Exit statuses, the figures and
 /// the history's step control all decide by this, not by listing variants.
@@ -22,6 +24,9 @@ pub enum ErrorKind {
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SolverError {
+    /// An input breaks one of the rules of [`crate::rules`].
+    #[error("{message}")]
+    InvalidInput { input: Input, message: String },
     #[error(
         "pressure {pressure} is above the limit pressure {limit_pressure} of the branch: \
          no equilibrium exists under load control (trace the curve with `hmem curve`)"
@@ -77,7 +82,8 @@ impl SolverError {
     /// The class of this error (see [`ErrorKind`]).
     pub fn kind(&self) -> ErrorKind {
         match self {
-            Self::Tolerance(_)
+            Self::InvalidInput { .. }
+            | Self::Tolerance(_)
             | Self::Prestretch(_)
             | Self::PoleStretch { .. }
             | Self::NotFinite(_)

@@ -6,7 +6,9 @@
 use hmem_physics::{MagnetTerm, Material, Membrane};
 
 pub use crate::method::Method;
+use crate::error::SolverError;
 use crate::program::Program;
+use crate::rules;
 use crate::solution::{Equilibrium, xi_name};
 
 /// What a history scene asks for.
@@ -19,6 +21,24 @@ pub struct HistorySpec {
     /// Signed coupling as a function of time (`None`: the magnet's own constant value).
     pub coupling: Option<Program>,
     pub method: Method,
+}
+
+impl HistorySpec {
+    /// Checks the rules of a history ([`crate::rules`]): the end and output times, P ≥ 0,
+    /// the paper's fixed steps.
+    pub fn check(&self) -> Result<(), SolverError> {
+        rules::end_time(self.end)?;
+        rules::output_times(&self.outputs, self.end)?;
+        rules::history_pressure(&self.pressure)?;
+        if let Method::Paper {
+            time_step,
+            radial_steps,
+        } = self.method
+        {
+            rules::paper_steps(time_step, radial_steps, self.end)?;
+        }
+        Ok(())
+    }
 }
 
 /// The scalars of one accepted time step.

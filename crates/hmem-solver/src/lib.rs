@@ -17,6 +17,7 @@ pub mod program;
 pub mod radial;
 pub mod rk;
 pub mod roots;
+pub mod rules;
 pub mod shooting;
 pub mod solution;
 pub mod sphere;

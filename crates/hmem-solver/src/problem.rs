@@ -7,6 +7,7 @@
 use hmem_physics::{Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, visit_magnet};
 
 use crate::error::SolverError;
+use crate::rules::{self, Input};
 use crate::history::{History, HistorySpec};
 use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
@@ -148,10 +149,12 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         hint: Option<f64>,
     ) -> Result<Equilibrium, SolverError> {
         let Control::Pressure(p) = problem.control else {
-            return Err(SolverError::Program(
-                "the paper's method is load-controlled: give a pressure".into(),
-            ));
+            return Err(SolverError::InvalidInput {
+                input: Input::PoleStretch,
+                message: "the paper's method is load-controlled: give a pressure".into(),
+            });
         };
+        rules::paper_steps(1.0, radial_steps, 0.0)?;
         let spec = HistorySpec {
             end: 0.0,
             outputs: Vec::new(),
@@ -300,6 +303,7 @@ fn equilibrium_with<M: MagnetTerm>(
 /// Traces the equilibrium curve with `n` points from the flat state to `overshoot` times the
 /// limit pole stretch (past the limit point).
 pub fn curve(problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
+    rules::curve(n, overshoot)?;
     typed(problem).curve(problem, n, overshoot)
 }
 
@@ -356,8 +360,8 @@ fn curve_on<M: MagnetTerm>(
         volume: 0.0,
     }];
     let mut hint = None;
-    for i in 1..n.max(2) {
-        let l0 = k + (end - k) * i as f64 / (n.max(2) - 1) as f64;
+    for i in 1..n {
+        let l0 = k + (end - k) * i as f64 / (n - 1) as f64;
         let p = s.pressure_at(l0, hint)?;
         hint = Some(p);
         let eq = s.state(l0, p, &[1.0])?;
@@ -378,10 +382,6 @@ pub fn history(
     spec: &HistorySpec,
     progress: &mut dyn FnMut(f64),
 ) -> Result<History, SolverError> {
-    if spec.pressure.values().any(|p| p < 0.0) {
-        return Err(SolverError::Program(
-            "creep histories need P >= 0 at all times (mirror the scene for suction)".into(),
-        ));
-    }
+    spec.check()?;
     typed(problem).history(problem, spec, progress)
 }

@@ -15,28 +15,10 @@ impl Program {
         }
     }
 
-    /// Points `(t, value)` with strictly increasing, finite t and finite values.
+    /// Points `(t, value)` with strictly increasing, finite t and finite values
+    /// ([`crate::rules::program_points`]).
     pub fn new(points: Vec<(f64, f64)>) -> Result<Self, SolverError> {
-        if points.is_empty() {
-            return Err(SolverError::Program(
-                "a program needs at least one point".into(),
-            ));
-        }
-        for (i, w) in points.windows(2).enumerate() {
-            if !(w[1].0 > w[0].0) {
-                return Err(SolverError::Program(format!(
-                    "times must increase: point {} (t = {}) does not follow t = {}",
-                    i + 1,
-                    w[1].0,
-                    w[0].0
-                )));
-            }
-        }
-        if points.iter().any(|(t, v)| !t.is_finite() || !v.is_finite()) {
-            return Err(SolverError::Program(
-                "times and values must be finite".into(),
-            ));
-        }
+        crate::rules::program_points(&points)?;
         Ok(Self { points })
     }
 

@@ -14,6 +14,7 @@ use hmem_physics::MagnetTerm;
 use std::cell::Cell;
 
 use crate::error::SolverError;
+use crate::rules;
 use crate::internal::InternalState;
 use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
 use crate::rk::Stats;
@@ -38,13 +39,8 @@ pub struct Shooting<'a, M: MagnetTerm, F: InternalState> {
 
 impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
     pub fn new(meridian: Meridian<'a, M, F>, tol: f64) -> Result<Self, SolverError> {
-        if !(tol > 0.0 && tol <= 0.1) {
-            return Err(SolverError::Tolerance(tol));
-        }
-        let k = meridian.prestretch;
-        if !(k >= 1.0 && k.is_finite()) {
-            return Err(SolverError::Prestretch(k));
-        }
+        rules::tolerance(tol)?;
+        rules::prestretch(meridian.prestretch)?;
         Ok(Self {
             meridian,
             tol,
@@ -142,12 +138,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         hint: Option<f64>,
     ) -> Result<(f64, f64), SolverError> {
         let k = self.k();
-        if !(l0 > k && l0.is_finite()) {
-            return Err(SolverError::PoleStretch {
-                pole_stretch: l0,
-                prestretch: k,
-            });
-        }
+        rules::pole_stretch(l0, k)?;
         let stress = self.pole_tension(l0);
         if !(stress > 0.0) {
             return Err(SolverError::CompressedPole {
@@ -490,9 +481,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         hint: Option<f64>,
         grid: &[f64],
     ) -> Result<Equilibrium, SolverError> {
-        if !p.is_finite() {
-            return Err(SolverError::NotFinite("pressure"));
-        }
+        rules::pressure(p)?;
         let k = self.k();
         if p == 0.0 {
             return self.state(k, 0.0, grid);

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use crate::error::SolverError;
 use crate::method::Method;
+use crate::rules::Input;
 use hmem_physics::Magnet;
 
 use crate::problem::{Control, Problem, equilibrium, equilibrium_paper};
@@ -41,9 +42,10 @@ pub fn sweep(
     method: Method,
 ) -> Result<Vec<SweepPoint>, SolverError> {
     if base.magnet.is_none() && couplings.iter().any(|&c| c != 0.0) {
-        return Err(SolverError::Program(
-            "a sweep over couplings needs a magnet model in the base problem".into(),
-        ));
+        return Err(SolverError::InvalidInput {
+            input: Input::Coupling,
+            message: "a sweep over couplings needs a magnet model in the base problem".into(),
+        });
     }
     let columns: Vec<Vec<SweepPoint>> = couplings
         .par_iter()

@@ -1,0 +1,229 @@
+//! The rules an input must follow, each written once. The solver checks them where it takes
+//! an input (so that a library caller gets the same answer as a scene file), and hmem-io
+//! gives each error the JSON path of the field at fault from its [`Input`] tag.
+
+use crate::error::SolverError;
+use crate::program::Program;
+
+/// Largest tolerance accepted: looser solves are not worth the name.
+pub const MAX_TOLERANCE: f64 = 0.1;
+
+/// Largest output grid accepted: enough for any plot, small enough never to exhaust memory.
+pub const MAX_OUTPUT_POINTS: usize = 100_000;
+
+/// Largest number of fixed time steps (`end / time_step`) of the paper's method.
+pub const MAX_TIME_STEPS: f64 = 1e6;
+
+/// Largest `radial_steps` of the paper's method.
+pub const MAX_RADIAL_STEPS: usize = 100_000;
+
+/// Largest number of points of an equilibrium curve.
+pub const MAX_CURVE_POINTS: usize = 100_000;
+
+/// Which input a rule concerns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    Prestretch,
+    PoleStretch,
+    Pressure,
+    Tolerance,
+    OutputPoints,
+    /// A whole loading program (the caller knows which).
+    Program,
+    /// Point `index` of a loading program: the point, or its time (`part: Some(0)`) or
+    /// value (`part: Some(1)`), as in the JSON `[t, value]`.
+    ProgramPoint { index: usize, part: Option<usize> },
+    End,
+    /// One of the output times.
+    OutputTime(usize),
+    TimeStep,
+    RadialSteps,
+    CurvePoints,
+    Overshoot,
+    /// The magnet's coupling.
+    Coupling,
+}
+
+fn invalid(input: Input, message: String) -> SolverError {
+    SolverError::InvalidInput { input, message }
+}
+
+/// The pre-stretch k ≥ 1 (the membrane is clamped stretched, never compressed).
+pub fn prestretch(k: f64) -> Result<f64, SolverError> {
+    if k >= 1.0 && k.is_finite() {
+        Ok(k)
+    } else {
+        Err(invalid(
+            Input::Prestretch,
+            format!("pre-stretch must be at least 1, got {k}"),
+        ))
+    }
+}
+
+/// A prescribed pole stretch λ0 > k (the flat state is λ0 = k).
+pub fn pole_stretch(l0: f64, k: f64) -> Result<f64, SolverError> {
+    if l0 > k && l0.is_finite() {
+        Ok(l0)
+    } else {
+        Err(invalid(
+            Input::PoleStretch,
+            format!("pole stretch must exceed the pre-stretch {k}, got {l0}"),
+        ))
+    }
+}
+
+/// A finite pressure.
+pub fn pressure(p: f64) -> Result<f64, SolverError> {
+    if p.is_finite() {
+        Ok(p)
+    } else {
+        Err(invalid(
+            Input::Pressure,
+            format!("pressure must be finite, got {p}"),
+        ))
+    }
+}
+
+/// The tolerance, in (0, [`MAX_TOLERANCE`]].
+pub fn tolerance(tol: f64) -> Result<f64, SolverError> {
+    if tol > 0.0 && tol <= MAX_TOLERANCE {
+        Ok(tol)
+    } else {
+        Err(invalid(
+            Input::Tolerance,
+            format!("tolerance must be in (0, {MAX_TOLERANCE}], got {tol}"),
+        ))
+    }
+}
+
+/// The number of points of the output grid, pole and rim included.
+pub fn output_points(n: usize) -> Result<usize, SolverError> {
+    if (2..=MAX_OUTPUT_POINTS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(invalid(
+            Input::OutputPoints,
+            format!("output points must be between 2 and {MAX_OUTPUT_POINTS}, got {n}"),
+        ))
+    }
+}
+
+/// The points `(t, value)` of a loading program: at least one, finite, times increasing.
+pub fn program_points(points: &[(f64, f64)]) -> Result<(), SolverError> {
+    if points.is_empty() {
+        return Err(invalid(
+            Input::Program,
+            "a loading program needs at least one point `[t, value]`".into(),
+        ));
+    }
+    for (index, &(t, v)) in points.iter().enumerate() {
+        for (part, x) in [t, v].into_iter().enumerate() {
+            if !x.is_finite() {
+                return Err(invalid(
+                    Input::ProgramPoint {
+                        index,
+                        part: Some(part),
+                    },
+                    format!("must be a finite number, got {x}"),
+                ));
+            }
+        }
+        if index > 0 && !(t > points[index - 1].0) {
+            return Err(invalid(
+                Input::ProgramPoint { index, part: None },
+                format!(
+                    "the times of a loading program must increase: t = {t} does not follow \
+                     t = {}",
+                    points[index - 1].0
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A creep history is solved for P ≥ 0 (the state for −P is the mirror image).
+pub fn history_pressure(pressure: &Program) -> Result<(), SolverError> {
+    match pressure.values().position(|p| p < 0.0) {
+        None => Ok(()),
+        Some(index) => Err(invalid(
+            Input::ProgramPoint {
+                index,
+                part: Some(1),
+            },
+            "a creep history needs P >= 0 at all times (for suction, mirror the scene: the \
+             state for -P is the mirror image of that for P)"
+                .into(),
+        )),
+    }
+}
+
+/// The end time of a history, positive and finite.
+pub fn end_time(end: f64) -> Result<f64, SolverError> {
+    if end > 0.0 && end.is_finite() {
+        Ok(end)
+    } else {
+        Err(invalid(
+            Input::End,
+            format!("end time must be positive, got {end}"),
+        ))
+    }
+}
+
+/// The output times of a history, each in [0, end].
+pub fn output_times(outputs: &[f64], end: f64) -> Result<(), SolverError> {
+    match outputs.iter().position(|t| !(0.0..=end).contains(t)) {
+        None => Ok(()),
+        Some(i) => Err(invalid(
+            Input::OutputTime(i),
+            format!(
+                "output time must be in [0, {end}] (the end time), got {}",
+                outputs[i]
+            ),
+        )),
+    }
+}
+
+/// The fixed steps of the paper's method over a history to `end` (`end` = 0 for a single
+/// equilibrium, where only the radial steps count).
+pub fn paper_steps(time_step: f64, radial_steps: usize, end: f64) -> Result<(), SolverError> {
+    if !(time_step > 0.0 && time_step.is_finite()) {
+        return Err(invalid(
+            Input::TimeStep,
+            format!("time step must be positive, got {time_step}"),
+        ));
+    }
+    if end / time_step > MAX_TIME_STEPS {
+        return Err(invalid(
+            Input::TimeStep,
+            format!(
+                "time step {time_step} gives more than {MAX_TIME_STEPS:e} steps to the end \
+                 time {end}"
+            ),
+        ));
+    }
+    if !(2..=MAX_RADIAL_STEPS).contains(&radial_steps) {
+        return Err(invalid(
+            Input::RadialSteps,
+            format!("radial steps must be between 2 and {MAX_RADIAL_STEPS}, got {radial_steps}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The points and overshoot of an equilibrium curve.
+pub fn curve(points: usize, overshoot: f64) -> Result<(), SolverError> {
+    if !(2..=MAX_CURVE_POINTS).contains(&points) {
+        return Err(invalid(
+            Input::CurvePoints,
+            format!("points must be in 2..={MAX_CURVE_POINTS}, got {points}"),
+        ));
+    }
+    if !(overshoot > 0.0 && overshoot.is_finite()) {
+        return Err(invalid(
+            Input::Overshoot,
+            format!("overshoot must be a positive number, got {overshoot}"),
+        ));
+    }
+    Ok(())
+}
