@@ -13,7 +13,7 @@ import hmem
 
 from conftest import ROOT, SCENES
 
-FIELDS = ["radius", "r", "z", "phi", "lambda1", "lambda2", "lambda3", "s1", "s2", "sigma1", "sigma2"]
+FIELDS = ["R", "r", "z", "phi", "lambda1", "lambda2", "lambda3", "s1", "s2", "sigma1", "sigma2"]
 
 
 @pytest.mark.parametrize("name", ["hyper_p06.json", "pole_stretch_1p5.json", "yan2023_p06.json"])
@@ -67,7 +67,7 @@ def test_field_arrays_shapes_dtypes():
         assert isinstance(a, np.ndarray), name
         assert a.dtype == np.float64, name
         assert a.shape == (37,), name
-    assert r.fields["radius"][0] == 0.0 and r.fields["radius"][-1] == 1.0
+    assert r.fields["R"][0] == 0.0 and r.fields["R"][-1] == 1.0
     assert math.isclose(r.fields["z"][0], r.pole_height, rel_tol=1e-9)
     assert math.isclose(r.fields["lambda1"][0], r.pole_stretch, rel_tol=1e-9)
 
@@ -77,15 +77,27 @@ def test_history_arrays():
     h = r.history
     n = len(h["time"])
     assert n > 2
+    # Named as the columns of history.csv, with the dashpot stretches of the one branch.
     for key in ["time", "pressure", "pole_stretch", "pole_height", "volume", "limit_pressure",
-                "min_dissipation_rate"]:
+                "min_dissipation_rate", "pole_xi1_0", "pole_xi2_0"]:
         assert h[key].dtype == np.float64 and h[key].shape == (n,), key
+    assert h["pole_xi1_0"][0] == 1.0 and h["pole_xi1_0"][-1] > 1.0, "the dashpot creeps"
+    assert sorted(r.fields) == sorted(FIELDS + ["xi1_0", "xi2_0"])
+    assert np.all(r.fields["xi1_0"] == 1.0), "unrelaxed at t = 0"
     assert len(h["wrinkled"]) == n
     assert np.all(np.diff(h["time"]) > 0)
     assert h["time"][0] == 0.0
     assert r.fields is not None and r.fields["z"].shape == (101,)
     for t, f in r.snapshots:
         assert isinstance(t, float) and f["r"].dtype == np.float64
+
+
+def test_a_value_the_method_does_not_compute_is_none():
+    scene = json.loads((SCENES / "creep_p10.json").read_text())
+    scene["time"] = {"end": 2.0, "method": "paper", "time_step": 0.5, "radial_steps": 20}
+    h = hmem.run(scene).history
+    assert h["limit_pressure"] is None and h["min_dissipation_rate"] is None
+    assert h["pole_height"].shape == (5,)
 
 
 def test_history_above_limit_at_t0_is_an_outcome(cli):

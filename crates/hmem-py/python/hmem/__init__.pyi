@@ -51,12 +51,14 @@ class Result:
     def ok(self) -> Literal[True]: ...
     @property
     def fields(self) -> dict[str, FloatArray] | None:
-        """radius, r, z, phi, lambda1, lambda2, lambda3, s1, s2, sigma1, sigma2 (for a
+        """The columns of ``fields.csv``: R, r, z, phi, lambda1, lambda2, lambda3, s1, s2,
+        sigma1, sigma2, then xi1_0, xi2_0, ... (the dashpot stretches of each branch) (for a
         history at t = 0; None without an equilibrium at t = 0)."""
     @property
     def history(self) -> dict[str, Any] | None:
-        """Arrays over time (time, pressure, pole_stretch, pole_height, volume,
-        limit_pressure, min_dissipation_rate; wrinkled as lists); None for an equilibrium."""
+        """The columns of ``history.csv`` as arrays over time (time, pressure, pole_stretch,
+        pole_height, volume, limit_pressure, min_dissipation_rate, pole_xi1_0, ...; a column
+        the method does not compute is None; wrinkled as lists); None for an equilibrium."""
     @property
     def snapshots(self) -> list[tuple[float, dict[str, FloatArray]]] | None: ...
     @property
