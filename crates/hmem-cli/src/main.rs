@@ -6,6 +6,10 @@
 //! solution, such as a pressure above the limit pressure at t = 0 of a scene without `time`);
 //! 1 for any other failure. Nothing is written unless the solve succeeded.
 
+// The doc comments of the argument structs are the `--help` text, where `<id>` is a
+// placeholder, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
+
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

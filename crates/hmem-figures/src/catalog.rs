@@ -1,7 +1,7 @@
 //! Every figure: its id, caption, panels with the paper's axes, and which scenes (in
 //! `fixtures/scenes/paper/`, see its README) give which curve under which legend label.
 //!
-//! Nothing is computed here: [`crate::compute`] runs the scenes, [`crate::render`] draws.
+//! Nothing is computed here: [`mod@crate::compute`] runs the scenes, [`mod@crate::render`] draws.
 
 use hmem_physics::MagnetModel;
 
@@ -344,7 +344,7 @@ pub fn figures() -> Vec<Figure> {
         Figure {
             id: "fig05",
             caption: "Figure 5. Convergence of the paper's procedure (improved Euler in time, fixed radial \
-                      grid, shooting; hmem's `qu2024` method) in Δt* and the radial step ΔR*: (a) λ₁, \
+                      grid, shooting; hmem's `paper` time method) in Δt* and the radial step ΔR*: (a) λ₁, \
                       (b) ξ, (c) σ₁*, (d) z* at the pole, p* = 0.8 without field; hmem's adaptive \
                       method as the reference.",
             columns: 2,

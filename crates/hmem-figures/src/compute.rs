@@ -69,7 +69,7 @@ impl Resolution {
     }
 }
 
-/// A computed figure: what [`crate::render`] draws.
+/// A computed figure: what [`mod@crate::render`] draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FigureValues {
     pub id: String,
@@ -593,12 +593,7 @@ fn pole_value(eq: &Equilibrium, q: Quantity) -> f64 {
 }
 
 /// A pole quantity against t* (module docs).
-fn pole_history(
-    label: &str,
-    h: &hmem_io::HistoryOutcome,
-    q: Quantity,
-    spec: &HistorySpec,
-) -> Line {
+fn pole_history(label: &str, h: &hmem_io::HistoryOutcome, q: Quantity, spec: &HistorySpec) -> Line {
     let hist = &h.history;
     let fold = hist
         .instability

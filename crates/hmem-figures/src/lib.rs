@@ -4,9 +4,9 @@
 //!
 //! - [`catalog`]: every figure — caption, panels with the paper's axes, scenes and legend
 //!   labels;
-//! - [`compute`]: runs a figure's scenes (in parallel) into plain series, at a
+//! - [`mod@compute`]: runs a figure's scenes (in parallel) into plain series, at a
 //!   [`Resolution`];
-//! - [`render`]: draws them with plotters, PNG and SVG;
+//! - [`mod@render`]: draws them with plotters, PNG and SVG;
 //! - [`contour`]: marching squares for the volume map of Fig. 19;
 //! - [`error`]: the error type, [`FigureError`].
 

@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 
 use hmem_solver::history::WRINKLED_NAME;
 use hmem_solver::problem::ERROR_METHOD;
-use hmem_solver::{Curve, Equilibrium, Fields, History, HistoryOutcome, LimitPoint, Method, Outcome, Report};
+use hmem_solver::{
+    Curve, Equilibrium, Fields, History, HistoryOutcome, LimitPoint, Method, Outcome, Report,
+};
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
@@ -351,12 +353,25 @@ fn write_history_csv(file: &Path, h: &History) -> Result<(), IoError> {
 pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoError> {
     let p = &curve.points;
     let columns: Vec<(String, Vec<f64>)> = vec![
-        (CURVE_COLUMNS[0].into(), p.iter().map(|c| c.pole_stretch).collect()),
-        (CURVE_COLUMNS[1].into(), p.iter().map(|c| c.pressure).collect()),
-        (CURVE_COLUMNS[2].into(), p.iter().map(|c| c.pole_height).collect()),
-        (CURVE_COLUMNS[3].into(), p.iter().map(|c| c.volume).collect()),
+        (
+            CURVE_COLUMNS[0].into(),
+            p.iter().map(|c| c.pole_stretch).collect(),
+        ),
+        (
+            CURVE_COLUMNS[1].into(),
+            p.iter().map(|c| c.pressure).collect(),
+        ),
+        (
+            CURVE_COLUMNS[2].into(),
+            p.iter().map(|c| c.pole_height).collect(),
+        ),
+        (
+            CURVE_COLUMNS[3].into(),
+            p.iter().map(|c| c.volume).collect(),
+        ),
     ];
-    let borrowed: Vec<(String, &[f64])> = columns.iter().map(|(n, v)| (n.clone(), &v[..])).collect();
+    let borrowed: Vec<(String, &[f64])> =
+        columns.iter().map(|(n, v)| (n.clone(), &v[..])).collect();
     let doc = json!({
         "title": scene.title,
         "prestretch": scene.prestretch,

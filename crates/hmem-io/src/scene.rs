@@ -82,10 +82,10 @@ pub struct TimeSpec {
     /// `adaptive` or `qu2024`; checked in validation so the error can list them.
     #[serde(default = "default_method")]
     pub method: String,
-    /// Fixed time step of the `qu2024` method.
+    /// Fixed time step of the `paper` method.
     #[serde(default)]
     pub time_step: Option<f64>,
-    /// Number of intervals of the fixed radial grid of the `qu2024` method.
+    /// Number of intervals of the fixed radial grid of the `paper` method.
     #[serde(default)]
     pub radial_steps: Option<usize>,
 }

@@ -79,7 +79,9 @@ fn solver_error(py: Python<'_>, e: SolveError) -> PyErr {
                 Err(e) => e,
             }
         }
-        other if other.kind() == ErrorKind::InvalidInput => PyValueError::new_err(other.to_string()),
+        other if other.kind() == ErrorKind::InvalidInput => {
+            PyValueError::new_err(other.to_string())
+        }
         other => SolverError::new_err(other.to_string()),
     }
 }

@@ -5,8 +5,8 @@
 
 use hmem_physics::{MagnetTerm, Material, Membrane};
 
-pub use crate::method::Method;
 use crate::error::SolverError;
+pub use crate::method::Method;
 use crate::program::Program;
 use crate::rules;
 use crate::solution::{Equilibrium, xi_name};
@@ -138,7 +138,12 @@ impl History {
             limit_pressure,
             wrinkled: eq.fields.wrinkled(),
             min_dissipation_rate,
-            pole_xi: eq.fields.xi.iter().filter_map(|c| c.first().copied()).collect(),
+            pole_xi: eq
+                .fields
+                .xi
+                .iter()
+                .filter_map(|c| c.first().copied())
+                .collect(),
         });
         if snapshot {
             self.snapshots.push(eq.clone());

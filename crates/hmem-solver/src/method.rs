@@ -5,7 +5,7 @@
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Method {
     /// hmem's default: Newton shooting with error control in R; for histories adaptive in
-    /// time and spectral in R ([`crate::history`]).
+    /// time and spectral in R ([`mod@crate::history`]).
     Adaptive,
     /// The paper's procedure (its Fig. 4; [`crate::paper`]): secant shooting with RK4 on a
     /// fixed uniform grid of `radial_steps` intervals and, in a history, the improved Euler

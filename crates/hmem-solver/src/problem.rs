@@ -7,13 +7,13 @@
 use hmem_physics::{Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, visit_magnet};
 
 use crate::error::SolverError;
-use crate::rules::{self, Input};
 use crate::history::{History, HistorySpec};
 use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
 use crate::method::Method;
 use crate::program::Program;
 use crate::rk::Stats;
+use crate::rules::{self, Input};
 use crate::shooting::{Shooting, uniform_grid};
 use crate::solution::{Equilibrium, LimitPoint};
 

@@ -32,7 +32,10 @@ pub enum Input {
     Program,
     /// Point `index` of a loading program: the point, or its time (`part: Some(0)`) or
     /// value (`part: Some(1)`), as in the JSON `[t, value]`.
-    ProgramPoint { index: usize, part: Option<usize> },
+    ProgramPoint {
+        index: usize,
+        part: Option<usize>,
+    },
     End,
     /// One of the output times.
     OutputTime(usize),

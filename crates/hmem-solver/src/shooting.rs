@@ -14,11 +14,11 @@ use hmem_physics::MagnetTerm;
 use std::cell::Cell;
 
 use crate::error::SolverError;
-use crate::rules;
 use crate::internal::InternalState;
 use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
 use crate::rk::Stats;
 use crate::roots::brent_root;
+use crate::rules;
 use crate::solution::{Equilibrium, Fields, LimitPoint};
 use crate::sphere;
 
@@ -534,7 +534,8 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
                     pole_stretch: next,
                     pole_height,
                     volume: rim.volume + step * sens.volume_dl0,
-                    fields: Fields::from_recorded(&rec, pole_height).with_internal(self.meridian.field),
+                    fields: Fields::from_recorded(&rec, pole_height)
+                        .with_internal(self.meridian.field),
                 });
             }
             l0 = next.clamp(k + 0.5 * (l0 - k), k + 2.0 * (l0 - k));
@@ -630,8 +631,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             pole_stretch: l0,
             pole_height: rim.pole_height,
             volume: rim.volume,
-            fields: Fields::from_recorded(&rec, rim.pole_height)
-                .with_internal(self.meridian.field),
+            fields: Fields::from_recorded(&rec, rim.pole_height).with_internal(self.meridian.field),
         })
     }
 }

@@ -92,7 +92,11 @@ impl Fields {
             &self.sigma2,
         ];
         let names = FIELD_NAMES.iter().map(|n| n.to_string());
-        let xi = self.xi.iter().enumerate().map(|(c, v)| (xi_name(c), &v[..]));
+        let xi = self
+            .xi
+            .iter()
+            .enumerate()
+            .map(|(c, v)| (xi_name(c), &v[..]));
         names.zip(fixed).chain(xi).collect()
     }
 

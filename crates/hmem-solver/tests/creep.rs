@@ -32,7 +32,9 @@ fn initial_state_is_the_modulus_one_membrane_and_the_long_time_state_the_spring_
     let first = &h.points[0];
     let elastic = solve(&hyper(1.0, 0.8, 1e-10)).unwrap();
     assert!((first.pole_height - elastic.equilibrium.pole_height).abs() < 1e-8);
-    let limit = first.limit_pressure.expect("the adaptive method computes the limit pressure");
+    let limit = first
+        .limit_pressure
+        .expect("the adaptive method computes the limit pressure");
     assert!((limit - elastic.limit.pressure).abs() < 1e-8);
     // W = ga W_nh: the relaxed membrane at P is the modulus-one membrane at P / ga.
     let relaxed = solve(&hyper(1.0, 0.8 / 0.5, 1e-10)).unwrap();
@@ -103,7 +105,9 @@ fn dissipation_is_non_negative_at_every_accepted_step() {
         let h = run(&problem, &spec);
         assert!(h.points.len() > 5);
         for pt in &h.points[1..] {
-            let d = pt.min_dissipation_rate.expect("the adaptive method computes D");
+            let d = pt
+                .min_dissipation_rate
+                .expect("the adaptive method computes D");
             assert!(d >= 0.0, "D = {d} at t = {}", pt.time);
         }
         assert!(

@@ -98,7 +98,10 @@ fn paper_equilibrium_converges_at_fourth_order_in_the_radial_step() {
         &problem,
         &[0.3, 0.6, 0.9],
         &[0.1],
-        Method::Paper { time_step: 1.0, radial_steps: 200 },
+        Method::Paper {
+            time_step: 1.0,
+            radial_steps: 200,
+        },
     )
     .unwrap();
     let last = points[2].state.as_ref().unwrap();
