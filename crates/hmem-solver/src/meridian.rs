@@ -148,17 +148,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             let r = y[0];
             Some([l1 * loc.cos, loc.energy.d2 + p * r * dz, dz, r * r * dz])
         };
-        let tolerances = Tolerances {
-            rtol: tol,
-            atol: |x: f64| {
-                [
-                    tol * x,
-                    tol * x,
-                    QUADRATURE_ATOL * tol,
-                    QUADRATURE_ATOL * tol,
-                ]
-            },
-        };
+        let tolerances = state_tolerances::<4>(tol);
         // The observer needs its own inversion (the RHS closure holds the warm start).
         let observer_membrane = self.membrane;
         let mut xi_obs = vec![1.0; n];
@@ -192,11 +182,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             observe,
             stats,
         )?;
-        Ok(RimState {
-            radius: y1[0],
-            pole_height: -y1[2],
-            volume: -std::f64::consts::PI * y1[3],
-        })
+        Ok(rim_state(&y1))
     }
 
     /// Like [`Self::shoot`] without recording, but also integrates the variational equations
@@ -239,16 +225,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
         let rs = pole_start_radius(tol);
         self.field.at(0.0, &mut xi);
         let pole = self.membrane.energy(&Stretch::equibiaxial(l0), &xi);
-        let mut y0 = [0.0; N];
-        y0[0] = l0 * rs;
-        y0[1] = rs * pole.d1;
-        for (j, param) in params.iter().enumerate() {
-            if *param == Param::PoleStretch {
-                // ∂/∂λ0 of the pole start; the P-derivatives start at zero.
-                y0[4 + 4 * j] = rs;
-                y0[5 + 4 * j] = rs * (pole.d11 + pole.d12);
-            }
-        }
+        let y0 = sensitive_start::<N>(l0, rs, &pole, params);
         let mut last = l0;
         let rhs = |x: f64, y: &[f64; N]| {
             let r = y[0];
@@ -274,22 +251,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             }
             Some(out)
         };
-        // The steps are controlled on the state alone (as in the plain shot), not on the
-        // sensitivities: they only steer Newton and locate the fold, where an error of
-        // O(tol) moves the limit pressure by O(tol²).
-        let tolerances = Tolerances {
-            rtol: tol,
-            atol: |x: f64| {
-                let mut a = [f64::INFINITY; N];
-                a[..4].copy_from_slice(&[
-                    tol * x,
-                    tol * x,
-                    QUADRATURE_ATOL * tol,
-                    QUADRATURE_ATOL * tol,
-                ]);
-                a
-            },
-        };
+        let tolerances = state_tolerances::<N>(tol);
         let keep = |x: f64, y: &[f64; N]| {
             if let Some(raw) = raw.as_deref_mut() {
                 raw.push((x, *y));
@@ -306,39 +268,87 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             keep,
             stats,
         )?;
-        let pi = std::f64::consts::PI;
-        let mut sens = RimSensitivity {
-            radius_dl0: f64::NAN,
-            radius_dp: f64::NAN,
-            pole_height_dl0: f64::NAN,
-            pole_height_dp: f64::NAN,
-            volume_dl0: f64::NAN,
-            volume_dp: f64::NAN,
-        };
-        for (j, param) in params.iter().enumerate() {
-            let o = 4 + 4 * j;
-            match param {
-                Param::PoleStretch => {
-                    sens.radius_dl0 = y1[o];
-                    sens.pole_height_dl0 = -y1[o + 2];
-                    sens.volume_dl0 = -pi * y1[o + 3];
-                }
-                Param::Pressure => {
-                    sens.radius_dp = y1[o];
-                    sens.pole_height_dp = -y1[o + 2];
-                    sens.volume_dp = -pi * y1[o + 3];
-                }
+        Ok((rim_state(&y1), rim_sensitivity(&y1, params)))
+    }
+}
+
+/// The step-size control of a shot: on the state (r, Q, z, v) alone. Sensitivities, if
+/// the state carries them, are not controlled: they only steer Newton and locate the fold,
+/// where an error of O(tol) moves the limit pressure by O(tol²).
+fn state_tolerances<const N: usize>(tol: f64) -> Tolerances<impl Fn(f64) -> [f64; N]> {
+    Tolerances {
+        rtol: tol,
+        atol: move |x: f64| {
+            let mut a = [f64::INFINITY; N];
+            a[..4].copy_from_slice(&[
+                tol * x,
+                tol * x,
+                QUADRATURE_ATOL * tol,
+                QUADRATURE_ATOL * tol,
+            ]);
+            a
+        },
+    }
+}
+
+/// The start of a shot with sensitivities at the pole series radius `rs`: the state
+/// (r, Q) = (λ0 R, R W_λ1) and its derivative with respect to λ0; the P-derivatives start
+/// at zero.
+fn sensitive_start<const N: usize>(
+    l0: f64,
+    rs: f64,
+    pole: &hmem_physics::EnergyDerivs,
+    params: &[Param],
+) -> [f64; N] {
+    let mut y0 = [0.0; N];
+    y0[0] = l0 * rs;
+    y0[1] = rs * pole.d1;
+    for (j, param) in params.iter().enumerate() {
+        if *param == Param::PoleStretch {
+            y0[4 + 4 * j] = rs;
+            y0[5 + 4 * j] = rs * (pole.d11 + pole.d12);
+        }
+    }
+    y0
+}
+
+/// The rim state from the integrated (r, Q, z, v) (z and v measured from the pole).
+fn rim_state<const N: usize>(y1: &[f64; N]) -> RimState {
+    RimState {
+        radius: y1[0],
+        pole_height: -y1[2],
+        volume: -std::f64::consts::PI * y1[3],
+    }
+}
+
+/// The derivatives of the rim state with respect to `params` from the integrated
+/// variational equations (NaN for a parameter not asked for).
+fn rim_sensitivity<const N: usize>(y1: &[f64; N], params: &[Param]) -> RimSensitivity {
+    let pi = std::f64::consts::PI;
+    let mut sens = RimSensitivity {
+        radius_dl0: f64::NAN,
+        radius_dp: f64::NAN,
+        pole_height_dl0: f64::NAN,
+        pole_height_dp: f64::NAN,
+        volume_dl0: f64::NAN,
+        volume_dp: f64::NAN,
+    };
+    for (j, param) in params.iter().enumerate() {
+        let o = 4 + 4 * j;
+        match param {
+            Param::PoleStretch => {
+                sens.radius_dl0 = y1[o];
+                sens.pole_height_dl0 = -y1[o + 2];
+                sens.volume_dl0 = -pi * y1[o + 3];
+            }
+            Param::Pressure => {
+                sens.radius_dp = y1[o];
+                sens.pole_height_dp = -y1[o + 2];
+                sens.volume_dp = -pi * y1[o + 3];
             }
         }
-        Ok((
-            RimState {
-                radius: y1[0],
-                pole_height: -y1[2],
-                volume: -pi * y1[3],
-            },
-            sens,
-        ))
     }
+    sens
 }
 
 impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {

@@ -151,27 +151,7 @@ pub fn integrate<const N: usize>(
         if h <= 1e-14 * x.abs().max(1e-300) {
             return Err(StepFailure::StepTooSmall { x });
         }
-        // Stages 2..7 (FSAL: stage 7 is the derivative at the new point).
-        let mut ok = true;
-        for s in 1..7 {
-            let mut ys = y;
-            for (j, kj) in k.iter().enumerate().take(s) {
-                let a = A[s][j];
-                if a != 0.0 {
-                    for i in 0..N {
-                        ys[i] += h * a * kj[i];
-                    }
-                }
-            }
-            stats.rhs_evals += 1;
-            match f(x + C[s] * h, &ys) {
-                Some(v) => k[s] = v,
-                None => {
-                    ok = false;
-                    break;
-                }
-            }
-        }
+        let ok = stages(&mut f, x, &y, h, &mut k, stats);
         if !ok {
             rhs_failures += 1;
             stats.rejected += 1;
@@ -181,23 +161,7 @@ pub fn integrate<const N: usize>(
             h *= 0.25;
             continue;
         }
-        let mut ynew = y;
-        for (j, kj) in k.iter().enumerate().take(6) {
-            let b = A[6][j];
-            for i in 0..N {
-                ynew[i] += h * b * kj[i];
-            }
-        }
-        let mut err: f64 = 0.0;
-        let atol = (tol.atol)(x);
-        for i in 0..N {
-            let mut e = 0.0;
-            for (j, kj) in k.iter().enumerate() {
-                e += E[j] * kj[i];
-            }
-            let sc = atol[i] + tol.rtol * y[i].abs().max(ynew[i].abs());
-            err = err.max((h * e / sc).abs());
-        }
+        let (ynew, err) = solution_and_error(&y, &k, h, &tol, x);
         if !err.is_finite() {
             stats.rejected += 1;
             h *= 0.25;
@@ -232,6 +196,66 @@ pub fn integrate<const N: usize>(
         }
     }
     Ok(y)
+}
+
+/// Stages 2 to 7 of a step of size `h` from (x, y) into `k` (FSAL: stage 7 is the
+/// derivative at the new point); false if `f` failed at one of them.
+#[inline(always)]
+fn stages<const N: usize>(
+    f: &mut impl FnMut(f64, &[f64; N]) -> Option<[f64; N]>,
+    x: f64,
+    y: &[f64; N],
+    h: f64,
+    k: &mut [[f64; N]; 7],
+    stats: &mut Stats,
+) -> bool {
+    for s in 1..7 {
+        let mut ys = *y;
+        for (j, kj) in k.iter().enumerate().take(s) {
+            let a = A[s][j];
+            if a != 0.0 {
+                for i in 0..N {
+                    ys[i] += h * a * kj[i];
+                }
+            }
+        }
+        stats.rhs_evals += 1;
+        match f(x + C[s] * h, &ys) {
+            Some(v) => k[s] = v,
+            None => return false,
+        }
+    }
+    true
+}
+
+/// The 5th-order solution of a step and its error estimate, scaled by the tolerances (the
+/// step is accepted when the error is at most 1).
+#[inline(always)]
+fn solution_and_error<const N: usize>(
+    y: &[f64; N],
+    k: &[[f64; N]; 7],
+    h: f64,
+    tol: &Tolerances<impl Fn(f64) -> [f64; N]>,
+    x: f64,
+) -> ([f64; N], f64) {
+    let mut ynew = *y;
+    for (j, kj) in k.iter().enumerate().take(6) {
+        let b = A[6][j];
+        for i in 0..N {
+            ynew[i] += h * b * kj[i];
+        }
+    }
+    let mut err: f64 = 0.0;
+    let atol = (tol.atol)(x);
+    for i in 0..N {
+        let mut e = 0.0;
+        for (j, kj) in k.iter().enumerate() {
+            e += E[j] * kj[i];
+        }
+        let sc = atol[i] + tol.rtol * y[i].abs().max(ynew[i].abs());
+        err = err.max((h * e / sc).abs());
+    }
+    (ynew, err)
 }
 
 /// The continuous extension at `x + θh` of a step from `y0` to `y1` with stages `k`.
