@@ -12,19 +12,33 @@
 //!   near the previous one; when it falls to the applied pressure, the crossing time t_c is
 //!   found by Brent's method on single steps from the last accepted state, so t_c is located
 //!   to the tolerance, not to a time step.
+//!
+//! Its parts: `Adaptive` solves the equilibria a history needs (stages, observations, fold
+//! states) and takes single Dormand–Prince steps; `AdaptiveRun` is its state in a history,
+//! stepped by the one history driver (`stepper::drive`); the step size is `control`'s, the
+//! approach to the fold and the location of t_c are `fold_watch`'s, and a membrane without
+//! internal variables follows the loading programs by `ramp`.
 
+mod control;
+mod fold_watch;
+mod ramp;
+
+use std::cell::Cell;
 
 use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
-use crate::history::{History, HistorySpec, HistoryStats, Instability, membrane_at};
+use crate::history::{History, HistorySpec, HistoryStats, Instability};
 use crate::internal::InternalState;
 use crate::meridian::Meridian;
 use crate::radial::{NodalField, Nodes};
 use crate::rk::{A, C, E};
-use crate::roots::brent_root;
 use crate::shooting::Shooting;
 use crate::solution::{Equilibrium, LimitPoint};
+use crate::stepper::{self, HistoryMethod, HistoryProblem, HistoryState, Start, StepOutcome};
+
+use control::{Attempt, StepController};
+use fold_watch::{Approach, FoldWatch, fold_within};
 
 /// The value at `x` of the polynomial through the last (up to three) points `(x_i, y_i)`
 /// (Lagrange form; the points have distinct `x_i`).
@@ -43,7 +57,9 @@ fn extrapolate(points: &[(f64, f64)], x: f64) -> f64 {
     sum
 }
 
-/// The creep problem for one magnet type.
+/// The creep problem for one magnet type, as `problem.rs` builds it (a struct literal):
+/// [`Creep::run`] hands its fields to [`Adaptive`], the first four as the
+/// [`HistoryProblem`].
 pub(crate) struct Creep<'a, M: MagnetTerm> {
     pub prestretch: f64,
     pub material: &'a Material,
@@ -52,10 +68,40 @@ pub(crate) struct Creep<'a, M: MagnetTerm> {
     pub tol: f64,
     pub grid: &'a [f64],
     /// The second derivatives of the last fold found, reused by the next fold search.
-    pub fold_jacobian: std::cell::Cell<Option<(f64, f64)>>,
+    pub fold_jacobian: Cell<Option<(f64, f64)>>,
     /// The last fold observed, where a stage that must bracket its equilibrium looks for
     /// the current one.
-    pub last_fold: std::cell::Cell<Option<LimitPoint>>,
+    pub last_fold: Cell<Option<LimitPoint>>,
+}
+
+impl<M: MagnetTerm> Creep<'_, M> {
+    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+        let adaptive = Adaptive::new(
+            self.prestretch,
+            self.material,
+            self.magnet,
+            self.spec,
+            self.tol,
+            self.grid,
+        );
+        adaptive.fold_jacobian.set(self.fold_jacobian.get());
+        adaptive.last_fold.set(self.last_fold.get());
+        adaptive.run(progress)
+    }
+}
+
+/// The default creep method ([`crate::Method::Adaptive`]): the history problem, the
+/// tolerance, the output grid, and what the fold searches remember from one to the next.
+pub(crate) struct Adaptive<'a, M: MagnetTerm> {
+    problem: HistoryProblem<'a, M>,
+    tol: f64,
+    /// The output grid in R of every recorded state.
+    grid: &'a [f64],
+    /// The second derivatives of the last fold found, reused by the next fold search.
+    fold_jacobian: Cell<Option<(f64, f64)>>,
+    /// The last fold observed, where a stage that must bracket its equilibrium looks for
+    /// the current one.
+    last_fold: Cell<Option<LimitPoint>>,
 }
 
 /// One stage: the equilibrium under given ξ and its creep rate at the nodes.
@@ -67,13 +113,32 @@ struct Stage {
 /// Tolerance of the equilibria inside the time stepper relative to the history's own.
 const EQUILIBRIUM_TOL: f64 = 0.1;
 
-impl<M: MagnetTerm> Creep<'_, M> {
-    fn membrane(&self, t: f64) -> Membrane<M> {
-        membrane_at(self.material, self.magnet, self.spec, t)
+impl<'a, M: MagnetTerm> Adaptive<'a, M> {
+    pub(crate) fn new(
+        prestretch: f64,
+        material: &'a Material,
+        magnet: M,
+        spec: &'a HistorySpec,
+        tol: f64,
+        grid: &'a [f64],
+    ) -> Self {
+        Self {
+            problem: HistoryProblem {
+                prestretch,
+                material,
+                magnet,
+                spec,
+            },
+            tol,
+            grid,
+            fold_jacobian: Cell::default(),
+            last_fold: Cell::default(),
+        }
     }
 
-    fn width(&self) -> usize {
-        self.material.n_internal()
+    /// The history from t = 0 to the end or to the loss of equilibrium.
+    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+        stepper::drive::<AdaptiveRun<'_, 'a, M>>(self, progress)
     }
 
     /// Runs `f` with the membrane at time `t`, the ξ field on `nodes` and the equilibrium
@@ -89,17 +154,17 @@ impl<M: MagnetTerm> Creep<'_, M> {
             &Shooting<'_, M, NodalField<'_>>,
         ) -> Result<R, SolverError>,
     ) -> Result<R, SolverError> {
-        let m = self.membrane(t);
+        let m = self.problem.membrane(t);
         let field = NodalField {
             nodes,
             values: xi,
-            width: self.width(),
+            width: self.problem.width(),
         };
         let mut s = Shooting::new(
             Meridian {
                 membrane: &m,
                 field: &field,
-                prestretch: self.prestretch,
+                prestretch: self.problem.prestretch,
             },
             EQUILIBRIUM_TOL * self.tol,
         )?;
@@ -118,7 +183,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
     ) -> Result<Stage, SolverError> {
         stats.equilibria += 1;
         self.with_shooting(t, nodes, xi, |m, _, s| {
-            let p = self.spec.pressure.value(t);
+            let p = self.problem.pressure(t);
             let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
             let l0 = eq.pole_stretch;
             let f = &eq.fields;
@@ -131,7 +196,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
                         .into(),
                 });
             }
-            let w = self.width();
+            let w = self.problem.width();
             let mut rate = vec![0.0; xi.len()];
             for j in 0..nodes.len() {
                 let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
@@ -154,13 +219,13 @@ impl<M: MagnetTerm> Creep<'_, M> {
         near: Option<&LimitPoint>,
     ) -> Result<(Equilibrium, LimitPoint, f64), SolverError> {
         self.with_shooting(t, nodes, xi, |m, field, s| {
-            let p = self.spec.pressure.value(t);
+            let p = self.problem.pressure(t);
             let eq = s.state(l0, p, self.grid)?;
             let limit = s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?;
             self.last_fold.set(Some(limit));
             // The least dissipation over the output grid, with ξ interpolated there.
             let f = &eq.fields;
-            let mut xi_at = vec![1.0; self.width()];
+            let mut xi_at = vec![1.0; self.problem.width()];
             let min_d = (0..f.radius.len())
                 .map(|j| {
                     field.at(f.radius[j], &mut xi_at);
@@ -194,7 +259,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
     /// last two coefficients of the initial creep rate are below the tolerance relative to
     /// the largest one.
     fn choose_nodes(&self, stats: &mut HistoryStats) -> Result<Nodes, SolverError> {
-        let w = self.width();
+        let w = self.problem.width();
         let mut hint = None;
         let mut n = 8;
         loop {
@@ -219,7 +284,7 @@ impl<M: MagnetTerm> Creep<'_, M> {
 
     /// One Dormand–Prince step of size `h` from (t, ξ): the new ξ, its error estimate and
     /// the stage at the new point.
-    fn step(
+    fn dormand_prince_step(
         &self,
         t: f64,
         h: f64,
@@ -267,312 +332,183 @@ impl<M: MagnetTerm> Creep<'_, M> {
         }
         Ok((ynew, err, st))
     }
+}
 
-    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+/// The adaptive method in a history: ξ on its nodes at the time reached, the stage there
+/// (whose creep rate starts the next step), the last accepted state, the step control, the
+/// watch on the fold and the work done.
+pub(crate) struct AdaptiveRun<'s, 'a, M: MagnetTerm> {
+    method: &'s Adaptive<'a, M>,
+    nodes: Nodes,
+    t: f64,
+    xi: Vec<f64>,
+    stage: Stage,
+    /// The equilibrium at `t` on the output grid, the limit point of its branch and the
+    /// least dissipation rate recorded with it.
+    eq: Equilibrium,
+    limit: LimitPoint,
+    min_dissipation: f64,
+    control: StepController,
+    watch: FoldWatch,
+    stats: HistoryStats,
+}
+
+impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
+    type Settings = &'s Adaptive<'a, M>;
+
+    /// t = 0: the unrelaxed membrane on 8 Chebyshev intervals (above its limit pressure the
+    /// history ends at once), then ξ ≡ 1 on the nodes chosen for the tolerance.
+    fn start(method: &'s Adaptive<'a, M>) -> Result<Start<Self>, SolverError> {
         let mut stats = HistoryStats::default();
-        let spec = self.spec;
-        let w = self.width();
-        let mut history = History::new();
-        // t = 0: the unrelaxed membrane. Above its limit pressure the history ends at once.
+        let w = method.problem.width();
         let nodes0 = Nodes::new(8);
         let xi0 = vec![1.0; nodes0.len() * w];
-        let (eq0, limit0) = {
-            let first = self.stage(0.0, &nodes0, &xi0, None, &mut stats);
-            match first {
-                Err(SolverError::AboveLimitPressure { .. }) => {
-                    let (state, _) = self.fold(0.0, &nodes0, &xi0, None, None)?;
-                    history.instability = Some(Instability { time: 0.0, state });
-                    history.stats = stats;
-                    return Ok(history);
-                }
-                Err(e) => return Err(e),
-                Ok(st) => {
-                    let (eq, limit, _) = self.observe(0.0, &nodes0, &xi0, st.pole_stretch, None)?;
-                    (eq, limit)
-                }
+        let first = match method.stage(0.0, &nodes0, &xi0, None, &mut stats) {
+            Err(SolverError::AboveLimitPressure { .. }) => {
+                let (state, _) = method.fold(0.0, &nodes0, &xi0, None, None)?;
+                let instability = Box::new(Instability { time: 0.0, state });
+                return Ok(Start::Unstable(instability, stats));
             }
+            other => other?,
         };
+        let (eq, limit, _) = method.observe(0.0, &nodes0, &xi0, first.pole_stretch, None)?;
         let nodes = if w == 0 {
             nodes0
         } else {
-            self.choose_nodes(&mut stats)?
+            method.choose_nodes(&mut stats)?
         };
         stats.radial_nodes = nodes.len();
-        let mut xi = vec![1.0; nodes.len() * w];
-        let mut t = 0.0;
-        let mut stage = self.stage(0.0, &nodes, &xi, Some(eq0.pole_stretch), &mut stats)?;
-        let mut limit = limit0;
-        self.record(&mut history, 0.0, &eq0, &limit, 0.0);
-        // Stops: outputs and program breakpoints inside (0, end], then end.
-        let mut stops: Vec<f64> = spec
-            .outputs
-            .iter()
-            .copied()
-            .chain(spec.pressure.breakpoints())
-            .chain(
-                spec.coupling
-                    .iter()
-                    .flat_map(|c| c.breakpoints().collect::<Vec<_>>()),
-            )
-            .filter(|&s| s > 0.0 && s < spec.end)
-            .collect();
-        stops.push(spec.end);
-        stops.sort_by(f64::total_cmp);
-        stops.dedup();
-        let tau = self
-            .material
-            .branches()
-            .iter()
-            .map(|b| b.relaxation_time)
-            .fold(f64::INFINITY, f64::min);
-        let mut h = if tau.is_finite() {
-            0.05 * tau * self.tol.powf(0.2)
-        } else {
-            spec.end
-        };
-        let mut stop = 0;
-        // Estimated t_c once the fold is in sight. Near t_c, λ0(t) has a square-root
-        // singularity, so a step across it is only O(τ^1.5) accurate: the stepper closes in
-        // (at most half the remaining distance per step) until τ^1.5 is below the tolerance,
-        // then locates t_c inside the last interval.
-        let mut fold_at: Option<f64> = None;
-        let close = self.tol.powf(2.0 / 3.0);
-        while t < spec.end {
-            progress(t);
-            if let Some(tc) = fold_at.filter(|_| w > 0) {
-                let remaining = (tc - t).max(0.0);
-                if remaining <= close * t.max(1.0) {
-                    let span = (3.0 * remaining).max(close * t.max(1.0));
-                    if self.locate(
-                        &mut history,
-                        t,
-                        span,
-                        &nodes,
-                        &xi,
-                        &stage,
-                        &limit,
-                        &mut stats,
-                    )? {
-                        break;
-                    }
-                    fold_at = None;
-                } else {
-                    h = h.min(0.5 * remaining);
-                }
-            }
-            let target = stops[stop];
-            let hit = t + h >= target - 1e-12 * target.max(1.0);
-            let hs = if hit { target - t } else { h };
-            if w == 0 {
-                // Nothing creeps: the state follows the loading program, linear between stops.
-                // Where P(t) overtakes the limit pressure, t_c is located inside the segment.
-                let (t0, l0_prev) = (t, stage.pole_stretch);
-                t = target;
-                stop += 1;
-                let st = self.stage(t, &nodes, &xi, Some(l0_prev), &mut stats);
-                let folded = match &st {
-                    Ok(_) => false,
-                    Err(SolverError::AboveLimitPressure { .. }) => true,
-                    Err(e) => return Err(e.clone()),
-                };
-                let (eq, lim, d) = match st {
-                    Ok(st) => {
-                        stage = st;
-                        self.observe(t, &nodes, &xi, stage.pole_stretch, Some(&limit))?
-                    }
-                    Err(_) => (
-                        self.fold(t, &nodes, &xi, Some(&limit), Some(l0_prev))?.0,
-                        limit,
-                        0.0,
-                    ),
-                };
-                if folded || lim.pressure < spec.pressure.value(t) {
-                    let margin = |tau: f64| {
-                        self.fold(t0 + tau, &nodes, &xi, Some(&limit), Some(l0_prev))
-                            .map_or(-1.0, |(_, l)| l.pressure - spec.pressure.value(t0 + tau))
-                    };
-                    let (f0, f1) = (margin(0.0), margin(t - t0));
-                    let tau = brent_root(
-                        margin,
-                        0.0,
-                        f0,
-                        t - t0,
-                        f1.min(0.0),
-                        self.tol * t.max(1.0),
-                        0.0,
-                        100,
-                    )
-                    .map_or(t - t0, |(x, _)| x);
-                    let (state, _) =
-                        self.fold(t0 + tau, &nodes, &xi, Some(&limit), Some(l0_prev))?;
-                    history.instability = Some(Instability {
-                        time: t0 + tau,
-                        state,
-                    });
-                    break;
-                }
-                limit = lim;
-                stats.steps += 1;
-                self.record(&mut history, t, &eq, &limit, d);
-                continue;
-            }
-            let attempt = self.step(t, hs, &nodes, &xi, &stage, &mut stats);
-            let (ynew, err, st) = match attempt {
-                Ok(r) => r,
-                Err(
-                    SolverError::AboveLimitPressure { .. }
-                    | SolverError::NoConvergence { .. }
-                    | SolverError::NoPressure { .. }
-                    | SolverError::NoLimitPoint { .. }
-                    | SolverError::Shot { .. },
-                ) => {
-                    // A stage found no equilibrium: the fold lies within this step.
-                    stats.rejected += 1;
-                    fold_at = Some(fold_at.map_or(t + 0.5 * hs, |f: f64| f.min(t + 0.5 * hs)));
-                    h = 0.5 * hs;
-                    continue;
-                }
-                Err(e) => return Err(e),
-            };
-            if !(err <= 1.0) {
-                stats.rejected += 1;
-                h = hs * (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
-                continue;
-            }
-            let tn = if hit { target } else { t + hs };
-            let (eq, lim, d) = match self.observe(tn, &nodes, &ynew, st.pole_stretch, Some(&limit))
-            {
-                Ok(o) => o,
-                Err(_) => {
-                    stats.rejected += 1;
-                    h = 0.5 * hs;
-                    continue;
-                }
-            };
-            let margin_old = limit.pressure - spec.pressure.value(t);
-            let margin_new = lim.pressure - spec.pressure.value(tn);
-            if margin_new <= 0.0 {
-                // The branch folded within this step: aim short of the crossing.
-                stats.rejected += 1;
-                fold_at = Some(t + hs * margin_old / (margin_old - margin_new));
-                h = 0.5 * hs;
-                continue;
-            }
-            if fold_at.is_some() || margin_new < 0.05 * spec.pressure.value(tn).abs() {
-                // Extrapolate the margin linearly to its zero (P_lim(t) is smooth at t_c).
-                if margin_old > margin_new {
-                    fold_at = Some(tn + margin_new * (tn - t) / (margin_old - margin_new));
-                }
-            }
-            stats.steps += 1;
-            let fac = if err == 0.0 {
-                5.0
-            } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-            };
-            h = if hit { h.max(hs) } else { hs * fac };
-            t = tn;
-            xi = ynew;
-            stage = st;
-            limit = lim;
-            self.record(&mut history, t, &eq, &limit, d);
-            if hit {
-                stop += 1;
-            }
-        }
-        history.stats = stats;
-        Ok(history)
-    }
-
-    fn record(&self, history: &mut History, t: f64, eq: &Equilibrium, limit: &LimitPoint, d: f64) {
-        let is_output = self
-            .spec
-            .outputs
-            .iter()
-            .any(|&o| (o - t).abs() <= 1e-12 * o.abs().max(1.0));
-        history.record(t, eq, Some(limit.pressure), Some(d), is_output);
-    }
-
-    /// Locates t_c in (t, t + h]: the root of P_lim(τ) − P(t + τ) where ξ(t + τ) is one
-    /// Dormand–Prince step of size τ from the accepted state. A step whose stages find no
-    /// equilibrium counts as folded. Returns false if the branch has not folded by t + h
-    /// (the caller's failure had another cause).
-    #[allow(clippy::too_many_arguments)]
-    fn locate(
-        &self,
-        history: &mut History,
-        t: f64,
-        h: f64,
-        nodes: &Nodes,
-        xi: &[f64],
-        stage: &Stage,
-        limit: &LimitPoint,
-        stats: &mut HistoryStats,
-    ) -> Result<bool, SolverError> {
-        let stats = std::cell::RefCell::new(stats);
-        let margin = |tau: f64| -> Option<f64> {
-            let mut st = stats.borrow_mut();
-            let (y, _, _) = self.step(t, tau, nodes, xi, stage, &mut st).ok()?;
-            let (_, lim) = self
-                .fold(t + tau, nodes, &y, Some(limit), Some(stage.pole_stretch))
-                .ok()?;
-            Some(lim.pressure - self.spec.pressure.value(t + tau))
-        };
-        let xtol = self.tol * (t + h).max(1.0);
-        let (mut lo, mut flo) = (0.0, limit.pressure - self.spec.pressure.value(t));
-        let mut hi = h;
-        let mut fhi = match margin(hi) {
-            Some(f) if f > 0.0 => return Ok(false),
-            other => other,
-        };
-        // Bisect while the upper end cannot be evaluated.
-        while fhi.is_none() && hi - lo > xtol {
-            let mid = 0.5 * (lo + hi);
-            match margin(mid) {
-                Some(f) if f > 0.0 => (lo, flo) = (mid, f),
-                Some(f) => (hi, fhi) = (mid, Some(f)),
-                None => hi = mid,
-            }
-        }
-        let last_unfolded = std::cell::Cell::new(lo);
-        let tau = match fhi {
-            Some(fh) => brent_root(
-                |tau| {
-                    let f = margin(tau).unwrap_or(-flo.abs());
-                    if f > 0.0 && tau > last_unfolded.get() {
-                        last_unfolded.set(tau);
-                    }
-                    f
-                },
-                lo,
-                flo,
-                hi,
-                fh,
-                xtol,
-                0.0,
-                100,
-            )
-            .map_or(hi, |(x, _)| x),
-            None => 0.5 * (lo + hi),
-        };
-        let tc = t + tau;
-        // The fold state is taken at the last time known to be in equilibrium (within the
-        // tolerance of t_c).
-        let tau_state = last_unfolded.get().max(lo);
-        let mut st = stats.borrow_mut();
-        let y = if tau_state > 0.0 {
-            self.step(t, tau_state, nodes, xi, stage, &mut st)?.0
-        } else {
-            xi.to_vec()
-        };
-        let (state, _) = self.fold(
-            t + tau_state,
+        let xi = vec![1.0; nodes.len() * w];
+        let stage = method.stage(0.0, &nodes, &xi, Some(eq.pole_stretch), &mut stats)?;
+        Ok(Start::Ready(Self {
+            method,
             nodes,
-            &y,
-            Some(limit),
-            Some(stage.pole_stretch),
-        )?;
-        history.instability = Some(Instability { time: tc, state });
-        Ok(true)
+            t: 0.0,
+            xi,
+            stage,
+            eq,
+            limit,
+            min_dissipation: 0.0,
+            control: StepController::new(
+                method.problem.material,
+                method.tol,
+                method.problem.spec.end,
+            ),
+            watch: FoldWatch::new(method.tol),
+            stats,
+        }))
+    }
+
+    fn spec(&self) -> &HistorySpec {
+        self.method.problem.spec
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn finished(&self) -> bool {
+        !(self.t < self.method.problem.spec.end)
+    }
+
+    /// A Dormand–Prince attempt, or with nothing to creep the ramp to the stop.
+    fn step(&mut self, stop: f64) -> Result<StepOutcome, SolverError> {
+        if self.method.problem.width() == 0 {
+            self.ramp(stop)
+        } else {
+            self.advance(stop)
+        }
+    }
+
+    fn state(&self) -> HistoryState<'_> {
+        HistoryState {
+            time: self.t,
+            equilibrium: &self.eq,
+            limit_pressure: Some(self.limit.pressure),
+            min_dissipation_rate: Some(self.min_dissipation),
+        }
+    }
+
+    fn stats(&self) -> HistoryStats {
+        self.stats
+    }
+}
+
+impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
+    /// One Dormand–Prince attempt towards `stop`, once the fold watch has had its say (near
+    /// the predicted t_c the step is capped; close enough, t_c is located instead). An
+    /// attempt whose stages find no equilibrium, or whose end state cannot be observed, or
+    /// across which the branch folds, is rejected and halved; one whose error is too large
+    /// is rejected and shortened.
+    fn advance(&mut self, stop: f64) -> Result<StepOutcome, SolverError> {
+        match self.watch.approach(self.t) {
+            Approach::Locate { span } => {
+                if let Some(instability) = self.locate(span)? {
+                    return Ok(StepOutcome::Lost(instability));
+                }
+                self.watch.dismiss();
+            }
+            Approach::Closing { max_step } => self.control.cap(max_step),
+            Approach::Far => {}
+        }
+        let (method, t) = (self.method, self.t);
+        let attempt = self.control.attempt(t, stop);
+        let taken = method.dormand_prince_step(
+            t,
+            attempt.size,
+            &self.nodes,
+            &self.xi,
+            &self.stage,
+            &mut self.stats,
+        );
+        let (xi, err, stage) = match taken {
+            Ok(r) => r,
+            Err(e) if fold_within(&e) => {
+                // A stage found no equilibrium: the fold lies within this step.
+                self.watch.no_equilibrium_within(t, attempt.size);
+                return Ok(self.reject_halved(attempt));
+            }
+            Err(e) => return Err(e),
+        };
+        if !StepController::accepts(err) {
+            self.stats.rejected += 1;
+            self.control.reject(attempt, err);
+            return Ok(StepOutcome::Rejected);
+        }
+        let tn = if attempt.hits_stop {
+            stop
+        } else {
+            t + attempt.size
+        };
+        let observed = method.observe(tn, &self.nodes, &xi, stage.pole_stretch, Some(&self.limit));
+        let Ok((eq, limit, d)) = observed else {
+            return Ok(self.reject_halved(attempt));
+        };
+        let before = self.limit.pressure - method.problem.pressure(t);
+        let pressure = method.problem.pressure(tn);
+        let after = limit.pressure - pressure;
+        if self
+            .watch
+            .folded(t, attempt.size, tn, before, after, pressure)
+        {
+            return Ok(self.reject_halved(attempt));
+        }
+        self.stats.steps += 1;
+        self.control.accept(attempt, err);
+        (self.t, self.xi, self.stage) = (tn, xi, stage);
+        (self.eq, self.limit, self.min_dissipation) = (eq, limit, d);
+        Ok(if attempt.hits_stop {
+            StepOutcome::ReachedStop
+        } else {
+            StepOutcome::Accepted
+        })
+    }
+
+    /// Rejects an attempt that failed for another reason than its error: the next one is
+    /// half as long.
+    fn reject_halved(&mut self, attempt: Attempt) -> StepOutcome {
+        self.stats.rejected += 1;
+        self.control.halve(attempt);
+        StepOutcome::Rejected
     }
 }

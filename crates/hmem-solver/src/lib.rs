@@ -21,6 +21,7 @@ pub mod rules;
 pub mod shooting;
 pub mod solution;
 pub mod sphere;
+pub(crate) mod stepper;
 pub mod study;
 pub mod sweep;
 
