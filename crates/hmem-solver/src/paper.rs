@@ -16,11 +16,17 @@
 use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
-use crate::history::{History, HistorySpec, HistoryStats, Instability, membrane_at};
+use crate::history::{History, HistorySpec, HistoryStats, Instability};
 use crate::inversion::{Local, invert};
 use crate::meridian::Recorded;
 use crate::solution::{Equilibrium, Fields};
+use crate::stepper::{
+    self, HistoryMethod, HistoryProblem, HistoryState, Start, StepOutcome, StopSchedule,
+};
 
+/// The paper's procedure for one magnet type, as `problem.rs` builds it (a struct literal):
+/// [`PaperMethod::run`] and [`PaperMethod::initial`] hand its fields to [`PaperProcedure`],
+/// the first four as the [`HistoryProblem`].
 pub(crate) struct PaperMethod<'a, M: MagnetTerm> {
     pub prestretch: f64,
     pub material: &'a Material,
@@ -32,19 +38,71 @@ pub(crate) struct PaperMethod<'a, M: MagnetTerm> {
     pub tol: f64,
 }
 
+impl<'a, M: MagnetTerm> PaperMethod<'a, M> {
+    fn procedure(&self) -> PaperProcedure<'a, M> {
+        PaperProcedure::new(
+            self.prestretch,
+            self.material,
+            self.magnet,
+            self.spec,
+            self.time_step,
+            self.radial_steps,
+            self.tol,
+        )
+    }
+
+    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+        self.procedure().run(progress)
+    }
+
+    /// The equilibrium at t = 0 ([`PaperProcedure::initial`]).
+    pub(crate) fn initial(&self, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
+        self.procedure().initial(hint)
+    }
+}
+
+/// The paper's procedure: the history problem, its fixed steps in time and R, and the
+/// tolerance of its secant shooting.
+pub(crate) struct PaperProcedure<'a, M: MagnetTerm> {
+    problem: HistoryProblem<'a, M>,
+    time_step: f64,
+    radial_steps: usize,
+    /// Tolerance of the secant iteration on the rim radius.
+    tol: f64,
+}
+
 /// Secant iterations before the shooting counts as failed.
 const SECANT_ITERATIONS: usize = 50;
 
 /// Start of the fixed grid's first interval (the pole series applies below it).
 const POLE_START: f64 = 1e-8;
 
-impl<M: MagnetTerm> PaperMethod<'_, M> {
-    fn membrane(&self, t: f64) -> Membrane<M> {
-        membrane_at(self.material, self.magnet, self.spec, t)
+impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
+    pub(crate) fn new(
+        prestretch: f64,
+        material: &'a Material,
+        magnet: M,
+        spec: &'a HistorySpec,
+        time_step: f64,
+        radial_steps: usize,
+        tol: f64,
+    ) -> Self {
+        Self {
+            problem: HistoryProblem {
+                prestretch,
+                material,
+                magnet,
+                spec,
+            },
+            time_step,
+            radial_steps,
+            tol,
+        }
     }
 
-    fn width(&self) -> usize {
-        self.material.n_internal()
+    /// The history from t = 0 to the end or to the first step at which the shooting fails.
+    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+        stepper::drive::<PaperRun<'_, 'a, M>>(self, progress)
     }
 
     /// One RK4 shot on the fixed grid; records the state at every node if `rec` is given.
@@ -57,7 +115,7 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
         mut rec: Option<&mut Recorded>,
     ) -> Option<[f64; 4]> {
         let n = self.radial_steps;
-        let w = self.width();
+        let w = self.problem.width();
         let h = 1.0 / n as f64;
         let mut buf = vec![1.0; w];
         let mut last = l0;
@@ -117,9 +175,9 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
 
     /// Secant shooting on λ0 for r(1) = k from `guess`; `None` when the shooting fails.
     fn equilibrium(&self, t: f64, xi: &[f64], guess: f64) -> Option<(f64, Equilibrium)> {
-        let m = self.membrane(t);
-        let p = self.spec.pressure.value(t);
-        let k = self.prestretch;
+        let m = self.problem.membrane(t);
+        let p = self.problem.pressure(t);
+        let k = self.problem.prestretch;
         let miss = |l0: f64| self.shoot(&m, xi, l0, p, None).map(|y| y[0] - k);
         let (mut a, mut b) = (guess, guess * (1.0 + 1e-4));
         let (mut fa, mut fb) = (miss(a)?, miss(b)?);
@@ -177,17 +235,13 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
     /// The equilibrium at t = 0 (ξ ≡ 1) from the spherical-cap guess or `hint`: what the
     /// paper's procedure computes for a hyperelastic scene.
     pub(crate) fn initial(&self, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
-        if self.radial_steps < 2 {
-            return Err(SolverError::Program(
-                "the qu2024 method needs radial_steps >= 2".into(),
-            ));
-        }
-        let xi = vec![1.0; (self.radial_steps + 1) * self.width()];
+        self.check_grid()?;
+        let xi = vec![1.0; (self.radial_steps + 1) * self.problem.width()];
         let guess = hint.unwrap_or_else(|| {
             crate::sphere::pole_stretch(
-                &self.membrane(0.0),
-                self.prestretch,
-                self.spec.pressure.value(0.0),
+                &self.problem.membrane(0.0),
+                self.problem.prestretch,
+                self.problem.pressure(0.0),
             )
         });
         self.equilibrium(0.0, &xi, guess)
@@ -198,10 +252,20 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
             })
     }
 
+    /// The fixed radial grid needs at least two intervals.
+    fn check_grid(&self) -> Result<(), SolverError> {
+        if self.radial_steps < 2 {
+            return Err(SolverError::Program(
+                "the qu2024 method needs radial_steps >= 2".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// dξ/dt at the nodes from the state recorded on them.
     fn rates(&self, t: f64, xi: &[f64], eq: &Equilibrium) -> Vec<f64> {
-        let m = self.membrane(t);
-        let w = self.width();
+        let m = self.problem.membrane(t);
+        let w = self.problem.width();
         let f = &eq.fields;
         let mut rate = vec![0.0; xi.len()];
         for j in 0..=self.radial_steps {
@@ -210,87 +274,132 @@ impl<M: MagnetTerm> PaperMethod<'_, M> {
         }
         rate
     }
+}
 
-    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
-        if !(self.time_step > 0.0 && self.time_step.is_finite()) {
+/// The paper's procedure in a history: `n` of its `steps` fixed steps of `dt` taken, ξ on
+/// the grid's nodes and the equilibrium there.
+pub(crate) struct PaperRun<'s, 'a, M: MagnetTerm> {
+    method: &'s PaperProcedure<'a, M>,
+    steps: usize,
+    dt: f64,
+    n: usize,
+    xi: Vec<f64>,
+    /// The pole stretch of `eq`, where the next secant shooting starts.
+    l0: f64,
+    eq: Equilibrium,
+    /// The time of `eq`, as the step that reached it added it up.
+    recorded_at: f64,
+    stats: HistoryStats,
+}
+
+impl<'s, 'a, M: MagnetTerm> HistoryMethod for PaperRun<'s, 'a, M> {
+    type Settings = &'s PaperProcedure<'a, M>;
+
+    /// Checks the fixed steps, then solves t = 0 (ξ ≡ 1) from the spherical-cap guess; if
+    /// the shooting fails there, the history is an instability at t = 0 with no state.
+    fn start(method: &'s PaperProcedure<'a, M>) -> Result<Start<Self>, SolverError> {
+        if !(method.time_step > 0.0 && method.time_step.is_finite()) {
             return Err(SolverError::Program(
                 "the qu2024 method needs time_step > 0".into(),
             ));
         }
-        if self.radial_steps < 2 {
-            return Err(SolverError::Program(
-                "the qu2024 method needs radial_steps >= 2".into(),
-            ));
-        }
-        let w = self.width();
-        let nodes = self.radial_steps + 1;
-        let mut xi = vec![1.0; nodes * w];
+        method.check_grid()?;
+        let problem = &method.problem;
+        let nodes = method.radial_steps + 1;
+        let xi = vec![1.0; nodes * problem.width()];
         let mut stats = HistoryStats {
             radial_nodes: nodes,
             ..Default::default()
         };
-        let mut history = History::new();
-        let guess0 = crate::sphere::pole_stretch(
-            &self.membrane(0.0),
-            self.prestretch,
-            self.spec.pressure.value(0.0),
-        );
-        let Some((mut l0, mut eq)) = self.equilibrium(0.0, &xi, guess0) else {
-            history.instability = Some(Instability {
-                time: 0.0,
-                state: empty_state(self.spec.pressure.value(0.0)),
-            });
-            history.stats = stats;
-            return Ok(history);
+        let p0 = problem.pressure(0.0);
+        let guess0 = crate::sphere::pole_stretch(&problem.membrane(0.0), problem.prestretch, p0);
+        let Some((l0, eq)) = method.equilibrium(0.0, &xi, guess0) else {
+            let state = empty_state(p0);
+            let instability = Box::new(Instability { time: 0.0, state });
+            return Ok(Start::Unstable(instability, stats));
         };
         stats.equilibria += 1;
-        let steps = (self.spec.end / self.time_step).round().max(1.0) as usize;
-        let dt = self.spec.end / steps as f64;
-        self.record(&mut history, 0.0, &eq);
-        for n in 0..steps {
-            let t = n as f64 * dt;
-            progress(t);
-            // Heun: predictor with the rate at t, corrector with the rate at the prediction.
-            let k1 = self.rates(t, &xi, &eq);
-            let pred: Vec<f64> = xi.iter().zip(&k1).map(|(x, k)| x + dt * k).collect();
-            stats.equilibria += 1;
-            let Some((lp, eqp)) = self.equilibrium(t + dt, &pred, l0) else {
-                history.instability = Some(Instability {
-                    time: t + dt,
-                    state: eq.clone(),
-                });
-                break;
-            };
-            let k2 = self.rates(t + dt, &pred, &eqp);
-            for i in 0..xi.len() {
-                xi[i] += 0.5 * dt * (k1[i] + k2[i]);
-            }
-            stats.equilibria += 1;
-            let Some((ln, eqn)) = self.equilibrium(t + dt, &xi, lp) else {
-                history.instability = Some(Instability {
-                    time: t + dt,
-                    state: eq.clone(),
-                });
-                break;
-            };
-            (l0, eq) = (ln, eqn);
-            stats.steps += 1;
-            self.record(&mut history, t + dt, &eq);
-        }
-        history.stats = stats;
-        Ok(history)
+        let steps = (problem.spec.end / method.time_step).round().max(1.0) as usize;
+        Ok(Start::Ready(Self {
+            method,
+            steps,
+            dt: problem.spec.end / steps as f64,
+            n: 0,
+            xi,
+            l0,
+            eq,
+            recorded_at: 0.0,
+            stats,
+        }))
     }
 
-    fn record(&self, history: &mut History, t: f64, eq: &Equilibrium) {
-        // The step nearest to each requested output is kept.
-        let dt = self.time_step;
-        let is_output = self
-            .spec
-            .outputs
-            .iter()
-            .any(|&o| (o - t).abs() <= 0.5 * dt * (1.0 - 1e-9));
+    fn spec(&self) -> &HistorySpec {
+        self.method.problem.spec
+    }
+
+    fn time(&self) -> f64 {
+        self.n as f64 * self.dt
+    }
+
+    fn finished(&self) -> bool {
+        self.n >= self.steps
+    }
+
+    /// One improved Euler (Heun) step of `dt`: the predictor with the rate at t, the
+    /// corrector with the rate at the prediction, each followed by the shooting. The first
+    /// failure of the shooting is the instability, at t + dt with the state at t. The stop
+    /// is not honoured: the paper's steps are fixed.
+    fn step(&mut self, _stop: f64) -> Result<StepOutcome, SolverError> {
+        let (method, t, dt) = (self.method, self.time(), self.dt);
+        let k1 = method.rates(t, &self.xi, &self.eq);
+        let pred: Vec<f64> = self.xi.iter().zip(&k1).map(|(x, k)| x + dt * k).collect();
+        self.stats.equilibria += 1;
+        let Some((lp, eqp)) = method.equilibrium(t + dt, &pred, self.l0) else {
+            return Ok(self.lost(t + dt));
+        };
+        let k2 = method.rates(t + dt, &pred, &eqp);
+        for (i, x) in self.xi.iter_mut().enumerate() {
+            *x += 0.5 * dt * (k1[i] + k2[i]);
+        }
+        self.stats.equilibria += 1;
+        let Some((ln, eqn)) = method.equilibrium(t + dt, &self.xi, lp) else {
+            return Ok(self.lost(t + dt));
+        };
+        (self.l0, self.eq) = (ln, eqn);
+        self.stats.steps += 1;
+        self.recorded_at = t + dt;
+        self.n += 1;
+        Ok(StepOutcome::Accepted)
+    }
+
+    fn state(&self) -> HistoryState<'_> {
         // The paper's procedure computes neither the limit pressure nor the dissipation.
-        history.record(t, eq, None, None, is_output);
+        HistoryState {
+            time: self.recorded_at,
+            equilibrium: &self.eq,
+            limit_pressure: None,
+            min_dissipation_rate: None,
+        }
+    }
+
+    /// The step nearest to each requested output is kept.
+    fn is_output(&self, t: f64, stops: &StopSchedule) -> bool {
+        stops.has_output_within(t, 0.5 * self.method.time_step * (1.0 - 1e-9))
+    }
+
+    fn stats(&self) -> HistoryStats {
+        self.stats
+    }
+}
+
+impl<M: MagnetTerm> PaperRun<'_, '_, M> {
+    /// Equilibrium lost at `time`: the last state is reported (the paper's procedure has no
+    /// fold state).
+    fn lost(&self, time: f64) -> StepOutcome {
+        StepOutcome::Lost(Box::new(Instability {
+            time,
+            state: self.eq.clone(),
+        }))
     }
 }
 

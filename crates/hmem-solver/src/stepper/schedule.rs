@@ -55,4 +55,10 @@ impl StopSchedule {
             .iter()
             .any(|&o| (o - t).abs() <= 1e-12 * o.abs().max(1.0))
     }
+
+    /// Whether a requested output time lies within `radius` of `t` (a fixed-step method
+    /// keeps the step nearest to each output).
+    pub fn has_output_within(&self, t: f64, radius: f64) -> bool {
+        self.outputs.iter().any(|&o| (o - t).abs() <= radius)
+    }
 }
