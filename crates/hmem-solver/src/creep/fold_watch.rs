@@ -12,7 +12,7 @@ use std::cell::{Cell, RefCell};
 use hmem_physics::MagnetTerm;
 
 use super::AdaptiveRun;
-use crate::error::SolverError;
+use crate::error::{ErrorKind, SolverError};
 use crate::history::Instability;
 use crate::roots::brent_root;
 
@@ -34,16 +34,10 @@ pub(super) enum Approach {
 }
 
 /// Whether a failed step means that the fold lies within it: a stage found no equilibrium
-/// on the branch or did not converge.
+/// on the branch or did not converge. Invalid input and the loss of a tension state are
+/// not the fold; they end the history as errors.
 pub(super) fn fold_within(e: &SolverError) -> bool {
-    matches!(
-        e,
-        SolverError::AboveLimitPressure { .. }
-            | SolverError::NoConvergence { .. }
-            | SolverError::NoPressure { .. }
-            | SolverError::NoLimitPoint { .. }
-            | SolverError::Shot { .. }
-    )
+    matches!(e.kind(), ErrorKind::NoEquilibrium | ErrorKind::NotConverged)
 }
 
 impl FoldWatch {
