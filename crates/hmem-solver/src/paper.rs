@@ -207,7 +207,8 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
         self.shoot(&m, xi, b, p, Some(&mut rec))?;
         // The fixed grid always ends at the rim.
         let y_rim = rec.z.last().copied().unwrap_or(0.0);
-        let fields = Fields::from_recorded(&rec, -y_rim);
+        let mut fields = Fields::from_recorded(&rec, -y_rim);
+        fields.xi = self.nodal_columns(xi);
         let volume = {
             // Trapezoidal quadrature of the volume on the grid, as a MATLAB script would.
             let mut v = 0.0;
@@ -260,6 +261,15 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
             ));
         }
         Ok(())
+    }
+
+    /// The dashpot stretches at the grid's nodes (where the fields are), one column per
+    /// component.
+    fn nodal_columns(&self, xi: &[f64]) -> Vec<Vec<f64>> {
+        let w = self.problem.width();
+        (0..w)
+            .map(|c| (0..=self.radial_steps).map(|j| xi[j * w + c]).collect())
+            .collect()
     }
 
     /// dξ/dt at the nodes from the state recorded on them.
