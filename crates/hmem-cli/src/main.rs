@@ -17,7 +17,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use hmem_io::{HistoryOutcome, IoError, Job, Outcome, Scene};
-use hmem_solver::{ErrorKind, Method, Report, SolverError};
+use hmem_solver::{ErrorKind, Instability, Method, Report, SolverError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 mod figures;
@@ -223,20 +223,27 @@ fn describe_history(h: &HistoryOutcome) -> String {
         hist.stats.steps, hist.stats.rejected, hist.stats.equilibria, hist.stats.radial_nodes
     );
     match (&hist.instability, hist.final_point()) {
-        (Some(i), None) if i.state.pole_stretch.is_nan() => format!(
+        (Some(Instability { state: None, .. }), _) => format!(
             "instability at t = 0: no equilibrium under P = {} (limit pressure {:.6}); {work}",
-            i.state.pressure, h.initial_limit.pressure
+            h.spec.pressure.value(0.0),
+            h.initial_limit.pressure
         ),
-        (Some(i), _) => format!(
+        (
+            Some(Instability {
+                time,
+                state: Some(state),
+            }),
+            _,
+        ) => format!(
             "instability at t = {:.6}: equilibrium lost ({}: pole stretch {:.6}, pole height \
              {:.6}); {work}",
-            i.time,
+            time,
             match h.spec.method {
                 Method::Adaptive => "fold state",
                 Method::Paper { .. } => "last state, one time step before",
             },
-            i.state.pole_stretch,
-            i.state.pole_height
+            state.pole_stretch,
+            state.pole_height
         ),
         (None, Some(p)) => format!(
             "completed to t = {}: pole stretch {:.6}, pole height {:.6}, volume {:.6}; {work}",

@@ -595,10 +595,12 @@ fn pole_value(eq: &Equilibrium, q: Quantity) -> f64 {
 /// A pole quantity against t* (module docs).
 fn pole_history(label: &str, h: &hmem_io::HistoryOutcome, q: Quantity, spec: &HistorySpec) -> Line {
     let hist = &h.history;
+    // The adaptive method's fold state (the paper's method has none).
     let fold = hist
         .instability
         .as_ref()
-        .filter(|i| matches!(spec.method, Method::Adaptive) && !i.state.fields.radius.is_empty());
+        .filter(|_| matches!(spec.method, Method::Adaptive))
+        .and_then(|i| Some((i.time, i.state.as_ref()?)));
     let mut points: Vec<(f64, f64)> = match q {
         Quantity::Lambda1 => hist
             .points
@@ -618,14 +620,14 @@ fn pole_history(label: &str, h: &hmem_io::HistoryOutcome, q: Quantity, spec: &Hi
             .collect(),
         _ => Vec::new(),
     };
-    if let Some(i) = fold {
+    if let Some((time, state)) = fold {
         let v = match q {
-            Quantity::Lambda1 => Some(i.state.pole_stretch),
-            Quantity::Height => Some(i.state.pole_height),
-            _ => pole_field(&i.state, q),
+            Quantity::Lambda1 => Some(state.pole_stretch),
+            Quantity::Height => Some(state.pole_height),
+            _ => pole_field(state, q),
         };
         if let Some(v) = v {
-            points.push((i.time, v));
+            points.push((time, v));
         }
     }
     points.retain(|p| p.1.is_finite());
@@ -686,11 +688,11 @@ fn profiles(label: &str, outcome: &Outcome, x: Quantity, y: Quantity, at: At) ->
                 })
                 .collect();
             if let Some(i) = &hist.instability
-                && !i.state.fields.radius.is_empty()
+                && let Some(state) = &i.state
             {
                 lines.push(line(
                     prefixed(label, &format!("t* = {} (equilibrium lost)", short(i.time))),
-                    &i.state.fields,
+                    &state.fields,
                     Some(i.time),
                 ));
             }

@@ -8,8 +8,8 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use hmem_solver::history::WRINKLED_NAME;
-use hmem_solver::problem::ERROR_METHOD;
+use hmem_solver::ERROR_METHOD;
+use hmem_solver::WRINKLED_NAME;
 use hmem_solver::{
     Curve, Equilibrium, Fields, History, HistoryOutcome, LimitPoint, Method, Outcome, Report,
 };
@@ -165,7 +165,7 @@ impl Summary {
             // The paper's method has no fold state: its instability state is the last
             // step's, one time step before t_c, and is reported at its own time.
             (Some(_), Some(p)) if fixed_steps => Some(point(p)),
-            (Some(i), _) => Some(state_summary(i.time, &i.state)),
+            (Some(i), _) => i.state.as_ref().map(|st| state_summary(i.time, st)),
             (None, Some(p)) => Some(point(p)),
             (None, None) => None,
         };
@@ -254,7 +254,11 @@ pub fn write_history(
             "instability".into(),
             h.instability
                 .as_ref()
-                .map_or(Value::Null, |i| snapshot_json(i.time, &i.state)),
+                .map_or(Value::Null, |i| match &i.state {
+                    Some(st) => snapshot_json(i.time, st),
+                    // The paper's method found no state at all (no equilibrium at t = 0).
+                    None => json!({ "time": i.time, "fields": null }),
+                }),
         );
     }
     create_dir(dir)?;
@@ -275,13 +279,10 @@ pub fn write_history(
         write_fields_csv(&file, &eq.fields)?;
         written.push(file);
     }
-    if let Some(i) = &h.instability {
-        // The paper's method has no fold state when there is no equilibrium at t = 0.
-        if !i.state.fields.radius.is_empty() {
-            let file = dir.join("fields_instability.csv");
-            write_fields_csv(&file, &i.state.fields)?;
-            written.push(file);
-        }
+    if let Some(state) = h.instability.as_ref().and_then(|i| i.state.as_ref()) {
+        let file = dir.join("fields_instability.csv");
+        write_fields_csv(&file, &state.fields)?;
+        written.push(file);
     }
     Ok(written)
 }
@@ -314,13 +315,8 @@ fn history_json(h: &History) -> Value {
 fn snapshot_json(time: f64, eq: &Equilibrium) -> Value {
     let mut v = json!(state_summary(time, eq));
     if let Value::Object(map) = &mut v {
-        let fields = if eq.fields.radius.is_empty() {
-            Value::Null
-        } else {
-            fields_json(&eq.fields)
-        };
         map.insert(WRINKLED_NAME.into(), json!(eq.fields.wrinkled()));
-        map.insert("fields".into(), fields);
+        map.insert("fields".into(), fields_json(&eq.fields));
     }
     v
 }

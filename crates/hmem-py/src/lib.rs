@@ -235,7 +235,7 @@ fn history_dict<'py>(py: Python<'py>, h: &hmem_solver::History) -> PyResult<Boun
         .iter()
         .map(|p| p.wrinkled.iter().map(|w| (w[0], w[1])).collect())
         .collect();
-    d.set_item(hmem_solver::history::WRINKLED_NAME, wrinkled)?;
+    d.set_item(hmem_solver::WRINKLED_NAME, wrinkled)?;
     Ok(d)
 }
 

@@ -57,39 +57,6 @@ fn extrapolate(points: &[(f64, f64)], x: f64) -> f64 {
     sum
 }
 
-/// The creep problem for one magnet type, as `problem.rs` builds it (a struct literal):
-/// [`Creep::run`] hands its fields to [`Adaptive`], the first four as the
-/// [`HistoryProblem`].
-pub(crate) struct Creep<'a, M: MagnetTerm> {
-    pub prestretch: f64,
-    pub material: &'a Material,
-    pub magnet: M,
-    pub spec: &'a HistorySpec,
-    pub tol: f64,
-    pub grid: &'a [f64],
-    /// The second derivatives of the last fold found, reused by the next fold search.
-    pub fold_jacobian: Cell<Option<(f64, f64)>>,
-    /// The last fold observed, where a stage that must bracket its equilibrium looks for
-    /// the current one.
-    pub last_fold: Cell<Option<LimitPoint>>,
-}
-
-impl<M: MagnetTerm> Creep<'_, M> {
-    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
-        let adaptive = Adaptive::new(
-            self.prestretch,
-            self.material,
-            self.magnet,
-            self.spec,
-            self.tol,
-            self.grid,
-        );
-        adaptive.fold_jacobian.set(self.fold_jacobian.get());
-        adaptive.last_fold.set(self.last_fold.get());
-        adaptive.run(progress)
-    }
-}
-
 /// The default creep method ([`crate::Method::Adaptive`]): the history problem, the
 /// tolerance, the output grid, and what the fold searches remember from one to the next.
 pub(crate) struct Adaptive<'a, M: MagnetTerm> {
@@ -366,7 +333,10 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
         let first = match method.stage(0.0, &nodes0, &xi0, None, &mut stats) {
             Err(SolverError::AboveLimitPressure { .. }) => {
                 let (state, _) = method.fold(0.0, &nodes0, &xi0, None, None)?;
-                let instability = Box::new(Instability { time: 0.0, state });
+                let instability = Box::new(Instability {
+                    time: 0.0,
+                    state: Some(state),
+                });
                 return Ok(Start::Unstable(instability, stats));
             }
             other => other?,

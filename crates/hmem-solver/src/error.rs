@@ -32,16 +32,6 @@ pub enum SolverError {
          no equilibrium exists under load control (trace the curve with `hmem curve`)"
     )]
     AboveLimitPressure { pressure: f64, limit_pressure: f64 },
-    #[error("tolerance must be in (0, 0.1], got {0}")]
-    Tolerance(f64),
-    #[error("pre-stretch must be >= 1 and finite, got {0}")]
-    Prestretch(f64),
-    #[error(
-        "pole stretch must exceed the pre-stretch {prestretch} and be finite, got {pole_stretch}"
-    )]
-    PoleStretch { pole_stretch: f64, prestretch: f64 },
-    #[error("{0} must be finite")]
-    NotFinite(&'static str),
     #[error(
         "no equilibrium with pole stretch {pole_stretch} found: the pressure needed is not \
          bracketed below {tried}"
@@ -61,8 +51,6 @@ pub enum SolverError {
         pressure: f64,
         at_radius: f64,
     },
-    #[error("loading program: {0}")]
-    Program(String),
     #[error("the creep history stalled at t = {time}: {reason}")]
     HistoryStalled { time: f64, reason: String },
     #[error(
@@ -82,12 +70,7 @@ impl SolverError {
     /// The class of this error (see [`ErrorKind`]).
     pub fn kind(&self) -> ErrorKind {
         match self {
-            Self::InvalidInput { .. }
-            | Self::Tolerance(_)
-            | Self::Prestretch(_)
-            | Self::PoleStretch { .. }
-            | Self::NotFinite(_)
-            | Self::Program(_) => ErrorKind::InvalidInput,
+            Self::InvalidInput { .. } => ErrorKind::InvalidInput,
             Self::AboveLimitPressure { .. }
             | Self::NoPressure { .. }
             | Self::NoLimitPoint { .. }

@@ -1,7 +1,7 @@
 //! Creep histories: what a history scene asks for ([`HistorySpec`]) and what it gives
 //! ([`History`]: the scalars of every accepted step, the fields at the requested outputs, the
 //! state where equilibrium is lost). The methods that compute them are
-//! [`crate::creep`] (hmem's default) and [`crate::paper`] (the paper's procedure).
+//! `creep.rs` (hmem's default) and `paper.rs` (the paper's procedure).
 
 use hmem_physics::{MagnetTerm, Material, Membrane};
 
@@ -82,8 +82,10 @@ pub const WRINKLED_NAME: &str = "wrinkled";
 #[derive(Clone, Debug, PartialEq)]
 pub struct Instability {
     pub time: f64,
-    /// The equilibrium at the fold of the branch at t_c.
-    pub state: Equilibrium,
+    /// The equilibrium at the fold of the branch at t_c; for the paper's method, which has
+    /// no fold state, the last state it found (one time step before), or `None` when it
+    /// found none at t = 0.
+    pub state: Option<Equilibrium>,
 }
 
 /// Work counters of a history.

@@ -1,42 +1,57 @@
 //! Axisymmetric equilibrium of a hard-magnetic elastomer membrane by shooting from the pole
 //! (docs/model.md §4), limit points, and creep histories.
+//!
+//! The public API is what this file re-exports:
+//! - a [`Problem`] (t = 0) solved by [`solve`] (equilibrium, limit point, error estimate),
+//!   [`equilibrium`], [`limit_point`], [`curve`] and [`sweep`];
+//! - a creep history ([`HistorySpec`] → [`History`]) by [`history()`], with the [`Method`]
+//!   `Adaptive` (hmem's) or `Paper` (the paper's procedure, also [`equilibrium_paper`]);
+//! - a scene's whole job ([`Job`] → [`Outcome`]), what the front ends run;
+//! - the output columns ([`Fields::columns`], [`History::columns`]), the input rules
+//!   ([`rules`]) and the errors ([`SolverError`], classified by [`ErrorKind`]);
+//! - the shooting solver itself ([`Shooting`] on a [`Meridian`]) for benchmarks and tests.
+//!
+//! Internals (private): the meridian ODE and local inversion, the Runge–Kutta pair, root
+//! finders, the Chebyshev nodes of the internal variables, the two history methods behind
+//! one stepper.
 
 // `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod creep;
-pub mod error;
+mod creep;
+mod error;
 pub mod history;
-pub mod internal;
-pub mod inversion;
-pub mod meridian;
-pub mod method;
-pub mod paper;
-pub mod problem;
-pub mod program;
-pub mod radial;
-pub mod rk;
-pub mod roots;
+mod internal;
+mod inversion;
+mod meridian;
+mod method;
+mod paper;
+mod problem;
+mod program;
+mod radial;
+mod rk;
+mod roots;
 pub mod rules;
-pub mod shooting;
-pub mod solution;
-pub mod sphere;
-pub(crate) mod stepper;
-pub mod study;
-pub mod sweep;
+mod shooting;
+mod solution;
+mod sphere;
+mod stepper;
+mod study;
+mod sweep;
 
 pub use error::{ErrorKind, SolverError};
-pub use history::{History, HistoryPoint, HistorySpec, Instability};
+pub use history::{History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME};
 pub use hmem_physics::Magnet;
 pub use internal::{InternalState, Unrelaxed};
 pub use meridian::{Meridian, RimState};
 pub use method::Method;
 pub use problem::{
-    Control, Curve, CurvePoint, Problem, Report, curve, equilibrium, equilibrium_paper, history,
-    limit_point, solve,
+    Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, equilibrium,
+    equilibrium_paper, history, limit_point, solve,
 };
 pub use program::Program;
+pub use rk::Stats;
 pub use shooting::{Shooting, uniform_grid};
-pub use solution::{Equilibrium, Fields, LimitPoint};
+pub use solution::{Equilibrium, FIELD_NAMES, Fields, LimitPoint, xi_name};
 pub use study::{HistoryOutcome, Job, Outcome};
 pub use sweep::{SweepPoint, SweepState, sweep};

@@ -7,7 +7,7 @@ pub enum Method {
     /// hmem's default: Newton shooting with error control in R; for histories adaptive in
     /// time and spectral in R ([`mod@crate::history`]).
     Adaptive,
-    /// The paper's procedure (its Fig. 4; [`crate::paper`]): secant shooting with RK4 on a
+    /// The paper's procedure (its Fig. 4; `paper.rs`): secant shooting with RK4 on a
     /// fixed uniform grid of `radial_steps` intervals and, in a history, the improved Euler
     /// method with a fixed `time_step` (a sweep's equilibria have no time and ignore it).
     Paper { time_step: f64, radial_steps: usize },

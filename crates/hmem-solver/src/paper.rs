@@ -24,43 +24,6 @@ use crate::stepper::{
     self, HistoryMethod, HistoryProblem, HistoryState, Start, StepOutcome, StopSchedule,
 };
 
-/// The paper's procedure for one magnet type, as `problem.rs` builds it (a struct literal):
-/// [`PaperMethod::run`] and [`PaperMethod::initial`] hand its fields to [`PaperProcedure`],
-/// the first four as the [`HistoryProblem`].
-pub(crate) struct PaperMethod<'a, M: MagnetTerm> {
-    pub prestretch: f64,
-    pub material: &'a Material,
-    pub magnet: M,
-    pub spec: &'a HistorySpec,
-    pub time_step: f64,
-    pub radial_steps: usize,
-    /// Tolerance of the secant iteration on the rim radius.
-    pub tol: f64,
-}
-
-impl<'a, M: MagnetTerm> PaperMethod<'a, M> {
-    fn procedure(&self) -> PaperProcedure<'a, M> {
-        PaperProcedure::new(
-            self.prestretch,
-            self.material,
-            self.magnet,
-            self.spec,
-            self.time_step,
-            self.radial_steps,
-            self.tol,
-        )
-    }
-
-    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
-        self.procedure().run(progress)
-    }
-
-    /// The equilibrium at t = 0 ([`PaperProcedure::initial`]).
-    pub(crate) fn initial(&self, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
-        self.procedure().initial(hint)
-    }
-}
-
 /// The paper's procedure: the history problem, its fixed steps in time and R, and the
 /// tolerance of its secant shooting.
 pub(crate) struct PaperProcedure<'a, M: MagnetTerm> {
@@ -236,7 +199,7 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
     /// The equilibrium at t = 0 (ξ ≡ 1) from the spherical-cap guess or `hint`: what the
     /// paper's procedure computes for a hyperelastic scene.
     pub(crate) fn initial(&self, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
-        self.check_grid()?;
+        self.check_steps(0.0)?;
         let xi = vec![1.0; (self.radial_steps + 1) * self.problem.width()];
         let guess = hint.unwrap_or_else(|| {
             crate::sphere::pole_stretch(
@@ -253,14 +216,10 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
             })
     }
 
-    /// The fixed radial grid needs at least two intervals.
-    fn check_grid(&self) -> Result<(), SolverError> {
-        if self.radial_steps < 2 {
-            return Err(SolverError::Program(
-                "the qu2024 method needs radial_steps >= 2".into(),
-            ));
-        }
-        Ok(())
+    /// The fixed steps follow [`crate::rules::paper_steps`] (`end` = 0: a single
+    /// equilibrium has no time steps).
+    fn check_steps(&self, end: f64) -> Result<(), SolverError> {
+        crate::rules::paper_steps(self.time_step, self.radial_steps, end)
     }
 
     /// The dashpot stretches at the grid's nodes (where the fields are), one column per
@@ -308,12 +267,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for PaperRun<'s, 'a, M> {
     /// Checks the fixed steps, then solves t = 0 (ξ ≡ 1) from the spherical-cap guess; if
     /// the shooting fails there, the history is an instability at t = 0 with no state.
     fn start(method: &'s PaperProcedure<'a, M>) -> Result<Start<Self>, SolverError> {
-        if !(method.time_step > 0.0 && method.time_step.is_finite()) {
-            return Err(SolverError::Program(
-                "the qu2024 method needs time_step > 0".into(),
-            ));
-        }
-        method.check_grid()?;
+        method.check_steps(method.problem.spec.end)?;
         let problem = &method.problem;
         let nodes = method.radial_steps + 1;
         let xi = vec![1.0; nodes * problem.width()];
@@ -324,8 +278,10 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for PaperRun<'s, 'a, M> {
         let p0 = problem.pressure(0.0);
         let guess0 = crate::sphere::pole_stretch(&problem.membrane(0.0), problem.prestretch, p0);
         let Some((l0, eq)) = method.equilibrium(0.0, &xi, guess0) else {
-            let state = empty_state(p0);
-            let instability = Box::new(Instability { time: 0.0, state });
+            let instability = Box::new(Instability {
+                time: 0.0,
+                state: None,
+            });
             return Ok(Start::Unstable(instability, stats));
         };
         stats.equilibria += 1;
@@ -408,18 +364,7 @@ impl<M: MagnetTerm> PaperRun<'_, '_, M> {
     fn lost(&self, time: f64) -> StepOutcome {
         StepOutcome::Lost(Box::new(Instability {
             time,
-            state: self.eq.clone(),
+            state: Some(self.eq.clone()),
         }))
-    }
-}
-
-/// Placeholder for "no equilibrium at t = 0" in the paper's method, which has no fold state.
-fn empty_state(p: f64) -> Equilibrium {
-    Equilibrium {
-        pressure: p,
-        pole_stretch: f64::NAN,
-        pole_height: f64::NAN,
-        volume: f64::NAN,
-        fields: Fields::default(),
     }
 }

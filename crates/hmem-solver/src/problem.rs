@@ -6,11 +6,13 @@
 
 use hmem_physics::{Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, visit_magnet};
 
+use crate::creep::Adaptive;
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec};
 use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
 use crate::method::Method;
+use crate::paper::PaperProcedure;
 use crate::program::Program;
 use crate::rk::Stats;
 use crate::rules::{self, Input};
@@ -165,15 +167,15 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
                 radial_steps,
             },
         };
-        let eq = crate::paper::PaperMethod {
-            prestretch: problem.prestretch,
-            material: &problem.material,
-            magnet: self.0,
-            spec: &spec,
-            time_step: 1.0,
+        let eq = PaperProcedure::new(
+            problem.prestretch,
+            &problem.material,
+            self.0,
+            &spec,
+            1.0,
             radial_steps,
-            tol: problem.tolerance,
-        }
+            problem.tolerance,
+        )
         .initial(hint)?;
         Ok(if p < 0.0 { eq.mirrored() } else { eq })
     }
@@ -189,28 +191,26 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             radial_steps,
         } = spec.method
         {
-            return crate::paper::PaperMethod {
-                prestretch: problem.prestretch,
-                material: &problem.material,
-                magnet: self.0,
+            return PaperProcedure::new(
+                problem.prestretch,
+                &problem.material,
+                self.0,
                 spec,
                 time_step,
                 radial_steps,
-                tol: problem.tolerance,
-            }
+                problem.tolerance,
+            )
             .run(progress);
         }
         let grid = uniform_grid(problem.output_points);
-        crate::creep::Creep {
-            prestretch: problem.prestretch,
-            material: &problem.material,
-            magnet: self.0,
+        Adaptive::new(
+            problem.prestretch,
+            &problem.material,
+            self.0,
             spec,
-            tol: problem.tolerance,
-            grid: &grid,
-            fold_jacobian: Default::default(),
-            last_fold: Default::default(),
-        }
+            problem.tolerance,
+            &grid,
+        )
         .run(progress)
     }
 }
@@ -275,7 +275,7 @@ fn controlled<M: MagnetTerm>(
     }
 }
 
-/// The equilibrium by the paper's procedure ([`crate::paper`]): secant shooting with RK4 on a
+/// The equilibrium by the paper's procedure (`paper.rs`): secant shooting with RK4 on a
 /// fixed grid of `radial_steps` intervals, fields on that grid. Load control only.
 pub fn equilibrium_paper(
     problem: &Problem,

@@ -43,10 +43,6 @@ impl Nodes {
         self.s.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.s.is_empty()
-    }
-
     /// Interpolates `values` (node-major, `width` per node) at radius `r` into `out`.
     ///
     /// This runs at every right-hand-side evaluation of every shot of a creep history, so

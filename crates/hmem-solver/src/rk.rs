@@ -12,6 +12,7 @@ pub struct Tolerances<A> {
     pub atol: A,
 }
 
+#[cfg(test)]
 impl<const N: usize> Tolerances<[f64; N]> {
     /// The same absolute tolerance for every component, everywhere.
     pub fn uniform(tol: f64) -> Tolerances<impl Fn(f64) -> [f64; N]> {

@@ -186,10 +186,11 @@ fn pressure_above_the_instantaneous_limit_fails_at_t_zero() {
     let h = run(&pr, &sp);
     let i = h.instability.expect("no equilibrium at t = 0");
     assert_eq!(i.time, 0.0);
+    let fold = i.state.expect("the adaptive method reports the fold state");
     assert!(
-        (i.state.pressure - 1.8791734).abs() < 1e-5,
+        (fold.pressure - 1.8791734).abs() < 1e-5,
         "fold at {}",
-        i.state.pressure
+        fold.pressure
     );
 }
 

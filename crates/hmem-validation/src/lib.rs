@@ -215,8 +215,12 @@ fn quantity(
                 let i = hist.instability.as_ref();
                 match name {
                     "instability_time" => i.map(|i| i.time),
-                    "instability_pole_height" => i.map(|i| i.state.pole_height),
-                    "instability_pole_stretch" => i.map(|i| i.state.pole_stretch),
+                    "instability_pole_height" => {
+                        i.and_then(|i| i.state.as_ref()).map(|s| s.pole_height)
+                    }
+                    "instability_pole_stretch" => {
+                        i.and_then(|i| i.state.as_ref()).map(|s| s.pole_stretch)
+                    }
                     _ => None,
                 }
             }

@@ -147,7 +147,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         )?;
         Ok(Some(Box::new(Instability {
             time: t + tau,
-            state,
+            state: Some(state),
         })))
     }
 }

@@ -77,7 +77,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         let (state, _) = fold(t0 + tau)?;
         Ok(Instability {
             time: t0 + tau,
-            state,
+            state: Some(state),
         })
     }
 }
