@@ -85,10 +85,7 @@ fn problem(p: f64, material: Material, magnet: Option<Magnet>, tol: f64) -> Prob
     }
 }
 
-const FIELD: Magnet = Magnet {
-    model: MagnetModel::Qu2024,
-    coupling: 0.1,
-};
+const FIELD: Magnet = Magnet::new(MagnetModel::Qu2024, 0.1);
 
 fn new_case(name: &str, title: &str, quantity: &str, reference: f64, note: String) -> Case {
     Case {

@@ -70,6 +70,10 @@ pub struct MagnetSpec {
     /// Applied flux density Ba, T.
     #[serde(default)]
     pub applied_field: Option<f64>,
+    /// `free` (default: the through-thickness fibre shears, the membrane limit of the 3D
+    /// energy) or `normal` (the fibre stays normal); checked in validation.
+    #[serde(default)]
+    pub fibre: Option<String>,
 }
 
 /// Times of a creep history (non-dimensional t* = t / tv) and how it is computed.
@@ -79,7 +83,8 @@ pub struct TimeSpec {
     pub end: f64,
     #[serde(default)]
     pub outputs: Vec<f64>,
-    /// `adaptive` or `qu2024`; checked in validation so the error can list them.
+    /// `adaptive` or `paper` (alias `qu2024`); checked in validation so the error can list
+    /// them.
     #[serde(default = "default_method")]
     pub method: String,
     /// Fixed time step of the `paper` method.

@@ -2,7 +2,7 @@
 //! for a scene with `time`, a [`HistorySpec`] (together a [`Job`]).
 //! Every error names the JSON path of the field at fault (docs/scene.md lists the rules).
 
-use hmem_physics::{MagnetModel, Material, MaxwellBranch, PhysicsError};
+use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, PhysicsError};
 use hmem_solver::rules::{self, Input};
 use hmem_solver::{Control, HistorySpec, Job, Magnet, Method, Problem, Program, SolverError};
 
@@ -242,6 +242,7 @@ fn magnet(
             let magnet = Magnet {
                 model,
                 coupling: program.value(0.0),
+                fibre: fibre(spec)?,
             };
             // A constant coupling is the magnet's own; only a program varies in time.
             let varying = matches!(c, Loading::Program(_)).then_some(program);
@@ -279,7 +280,34 @@ fn magnet(
             units::coupling(br, ba, g)
         }
     };
-    Ok((Magnet { model, coupling }, None))
+    Ok((
+        Magnet {
+            model,
+            coupling,
+            fibre: fibre(spec)?,
+        },
+        None,
+    ))
+}
+
+/// The fibre of `magnet.fibre` (default `free`; `qu2024` accepts either, without effect).
+fn fibre(spec: &MagnetSpec) -> Result<Fibre, IoError> {
+    let Some(name) = &spec.fibre else {
+        return Ok(Fibre::default());
+    };
+    Fibre::from_name(name).ok_or_else(|| {
+        let names: Vec<String> = Fibre::ALL
+            .iter()
+            .map(|f| format!("`{}`", f.name()))
+            .collect();
+        IoError::scene(
+            "magnet.fibre",
+            format!(
+                "unknown fibre `{name}`; expected one of {}",
+                names.join(", ")
+            ),
+        )
+    })
 }
 
 /// The qu2024 term (κ/2) λ3² with κ < 0 takes thickness stiffness from the membrane: at

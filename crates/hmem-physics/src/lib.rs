@@ -28,7 +28,7 @@ pub use branch::MaxwellBranch;
 pub use derivs::EnergyDerivs;
 pub use error::PhysicsError;
 pub use magnet::{
-    Magnet, MagnetModel, MagnetTerm, MagnetVisitor, NoField, Qu2024, Yan2023, Zhao2019,
+    Fibre, Magnet, MagnetModel, MagnetTerm, MagnetVisitor, NoField, Qu2024, Yan2023, Zhao2019,
     visit_magnet,
 };
 pub use membrane::{Material, Membrane};

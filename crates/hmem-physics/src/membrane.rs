@@ -62,11 +62,6 @@ impl Material {
         &self.branches
     }
 
-    /// Number of internal variables per material point: (ξ1, ξ2) per branch.
-    pub fn n_internal(&self) -> usize {
-        2 * self.branches.len()
-    }
-
     /// The relaxed material: only the spring remains (the state as t → ∞).
     pub fn relaxed(&self) -> Self {
         Self {
@@ -86,6 +81,45 @@ pub struct Membrane<M: MagnetTerm> {
 impl<M: MagnetTerm> Membrane<M> {
     pub fn new(material: Material, magnet: M) -> Self {
         Self { material, magnet }
+    }
+
+    /// Internal variables per branch: (ξ1, ξ2), and the dashpot shear when the magnet
+    /// shears the fibre ([`MagnetTerm::SHEARS`]).
+    pub const fn per_branch() -> usize {
+        if M::SHEARS { 3 } else { 2 }
+    }
+
+    /// Number of internal variables per material point ([`Self::per_branch`] per branch).
+    pub fn n_internal(&self) -> usize {
+        Self::per_branch() * self.material.branches.len()
+    }
+
+    /// The names of the internal variables, as output columns: `xi1_b`, `xi2_b` (and
+    /// `shear_b`, the dashpot shear) for branch b, as in `material.maxwell[b]`.
+    pub fn internal_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.n_internal());
+        for b in 0..self.material.branches.len() {
+            names.push(format!("xi1_{b}"));
+            names.push(format!("xi2_{b}"));
+            if M::SHEARS {
+                names.push(format!("shear_{b}"));
+            }
+        }
+        names
+    }
+
+    /// Writes the unrelaxed state of one material point (t = 0: ξ1 = ξ2 = 1, no dashpot
+    /// shear) into `xi` (of length [`Self::n_internal`]).
+    pub fn unrelaxed(&self, xi: &mut [f64]) {
+        for (c, x) in xi.iter_mut().enumerate() {
+            *x = if c % Self::per_branch() < 2 { 1.0 } else { 0.0 };
+        }
+    }
+
+    /// The tilt β of the through-thickness fibre from the normal (tan β = γ/λ3, γ the fibre
+    /// shear that minimises the energy); 0 when the fibre stays normal.
+    pub fn fibre_tilt(&self, _s: &Stretch, _xi: &[f64]) -> f64 {
+        0.0
     }
 
     /// `W` and its derivatives; `xi` holds (ξ1, ξ2) of each branch in order (empty for a

@@ -7,7 +7,7 @@ use hmem_solver::{Meridian, Shooting, Unrelaxed, uniform_grid};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let field = Unrelaxed { len: 0 };
+    let field = Unrelaxed::of(&Membrane::new(Material::hyperelastic(), NoField));
     let grid = uniform_grid(101);
     let plain = Membrane::new(Material::hyperelastic(), NoField);
     let qu = Membrane::new(Material::hyperelastic(), Qu2024 { kappa: 0.1 });

@@ -39,10 +39,7 @@ fn one_equilibrium() -> Result<f64, Box<dyn std::error::Error>> {
         prestretch: 1.0,
         control: Control::Pressure(0.6),
         material: Material::hyperelastic(),
-        magnet: Some(Magnet {
-            model: MagnetModel::Qu2024,
-            coupling: 0.1,
-        }),
+        magnet: Some(Magnet::new(MagnetModel::Qu2024, 0.1)),
         tolerance: 1e-6,
         output_points: 0,
     };

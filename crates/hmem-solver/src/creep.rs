@@ -29,7 +29,7 @@ use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
-use crate::internal::InternalState;
+use crate::internal::{InternalState, unrelaxed_at};
 use crate::meridian::Meridian;
 use crate::radial::{NodalField, Nodes};
 use crate::rk::{A, C, E};
@@ -231,7 +231,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         let mut n = 8;
         loop {
             let nodes = Nodes::new(n);
-            let xi = vec![1.0; nodes.len() * w];
+            let xi = unrelaxed_at(&self.problem.membrane(0.0), nodes.len());
             let st = self.stage(0.0, &nodes, &xi, hint, stats)?;
             hint = Some(st.pole_stretch);
             let mut ok = true;
@@ -329,7 +329,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
         let mut stats = HistoryStats::default();
         let w = method.problem.width();
         let nodes0 = Nodes::new(8);
-        let xi0 = vec![1.0; nodes0.len() * w];
+        let xi0 = unrelaxed_at(&method.problem.membrane(0.0), nodes0.len());
         let first = match method.stage(0.0, &nodes0, &xi0, None, &mut stats) {
             Err(SolverError::AboveLimitPressure { .. }) => {
                 let (state, _) = method.fold(0.0, &nodes0, &xi0, None, None)?;
@@ -348,7 +348,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             method.choose_nodes(&mut stats)?
         };
         stats.radial_nodes = nodes.len();
-        let xi = vec![1.0; nodes.len() * w];
+        let xi = unrelaxed_at(&method.problem.membrane(0.0), nodes.len());
         let stage = method.stage(0.0, &nodes, &xi, Some(eq.pole_stretch), &mut stats)?;
         Ok(Start::Ready(Self {
             method,

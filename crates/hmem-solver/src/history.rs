@@ -9,7 +9,7 @@ use crate::error::SolverError;
 pub use crate::method::Method;
 use crate::program::Program;
 use crate::rules;
-use crate::solution::{Equilibrium, xi_name};
+use crate::solution::Equilibrium;
 
 /// What a history scene asks for.
 #[derive(Clone, Debug, PartialEq)]
@@ -62,8 +62,9 @@ pub struct HistoryPoint {
     pub pole_xi: Vec<f64>,
 }
 
-/// Names of the numeric columns of a history, in output order, before the pole dashpot
-/// stretches (`pole_` + [`xi_name`]) and the wrinkled intervals (`wrinkled`). Every writer
+/// Names of the numeric columns of a history, in output order, before the internal
+/// variables at the pole (`pole_` + their names in the fields) and the wrinkled intervals
+/// (`wrinkled`). Every writer
 /// takes its names from [`History::columns`].
 pub const HISTORY_NAMES: [&str; 7] = [
     "time",
@@ -106,6 +107,8 @@ pub struct History {
     pub snapshot_times: Vec<f64>,
     pub instability: Option<Instability>,
     pub stats: HistoryStats,
+    /// The names of the internal variables of [`HistoryPoint::pole_xi`].
+    pub pole_xi_names: Vec<String>,
 }
 
 impl History {
@@ -117,6 +120,7 @@ impl History {
             snapshot_times: Vec::new(),
             instability: None,
             stats: HistoryStats::default(),
+            pole_xi_names: Vec::new(),
         }
     }
 
@@ -131,6 +135,9 @@ impl History {
         min_dissipation_rate: Option<f64>,
         snapshot: bool,
     ) {
+        if self.pole_xi_names.is_empty() {
+            self.pole_xi_names.clone_from(&eq.fields.xi_names);
+        }
         self.points.push(HistoryPoint {
             time,
             pressure: eq.pressure,
@@ -166,10 +173,9 @@ impl History {
             p.iter().map(|q| q.limit_pressure).collect(),
             p.iter().map(|q| q.min_dissipation_rate).collect(),
         ];
-        let width = p.first().map_or(0, |q| q.pole_xi.len());
-        let xi = (0..width).map(|c| {
-            let name = format!("pole_{}", xi_name(c));
-            (name, p.iter().map(|q| q.pole_xi.get(c).copied()).collect())
+        let xi = self.pole_xi_names.iter().enumerate().map(|(c, name)| {
+            let values = p.iter().map(|q| q.pole_xi.get(c).copied()).collect();
+            (format!("pole_{name}"), values)
         });
         HISTORY_NAMES
             .iter()

@@ -1,7 +1,9 @@
 //! The field of internal variables ξ(R) along the reference radius, which an equilibrium
 //! solve takes as given (docs/model.md §4–§5).
 
-/// Internal variables (ξ1, ξ2 per branch) at any reference radius R ∈ [0, 1].
+use hmem_physics::{MagnetTerm, Membrane};
+
+/// Internal variables (ξ1, ξ2 per branch, and the dashpot shear when the fibre is free) at any reference radius R ∈ [0, 1].
 pub trait InternalState: Sync {
     /// Number of values per point (2 per branch; 0 for a hyperelastic membrane).
     fn len(&self) -> usize;
@@ -12,10 +14,21 @@ pub trait InternalState: Sync {
     fn at(&self, radius: f64, xi: &mut [f64]);
 }
 
-/// The unrelaxed state ξ ≡ 1 (t = 0): the branches act as springs.
+/// The unrelaxed state (t = 0: ξ ≡ 1 and no dashpot shear): the branches act as springs.
 #[derive(Clone, Copy, Debug)]
 pub struct Unrelaxed {
-    pub len: usize,
+    len: usize,
+    per_branch: usize,
+}
+
+impl Unrelaxed {
+    /// The unrelaxed state of `membrane`'s internal variables.
+    pub fn of<M: MagnetTerm>(membrane: &Membrane<M>) -> Self {
+        Self {
+            len: membrane.n_internal(),
+            per_branch: Membrane::<M>::per_branch(),
+        }
+    }
 }
 
 impl InternalState for Unrelaxed {
@@ -24,6 +37,15 @@ impl InternalState for Unrelaxed {
     }
     #[inline]
     fn at(&self, _: f64, xi: &mut [f64]) {
-        xi.fill(1.0);
+        for (c, x) in xi.iter_mut().enumerate() {
+            *x = if c % self.per_branch < 2 { 1.0 } else { 0.0 };
+        }
     }
+}
+
+/// The unrelaxed state at `points` material points (node-major), as a history starts.
+pub(crate) fn unrelaxed_at<M: MagnetTerm>(membrane: &Membrane<M>, points: usize) -> Vec<f64> {
+    let mut one = vec![1.0; membrane.n_internal()];
+    membrane.unrelaxed(&mut one);
+    one.repeat(points)
 }

@@ -52,6 +52,6 @@ pub use problem::{
 pub use program::Program;
 pub use rk::Stats;
 pub use shooting::{Shooting, uniform_grid};
-pub use solution::{Equilibrium, FIELD_NAMES, Fields, LimitPoint, xi_name};
+pub use solution::{Equilibrium, FIBRE_TILT_NAME, FIELD_NAMES, Fields, LimitPoint};
 pub use study::{HistoryOutcome, Job, Outcome};
 pub use sweep::{SweepPoint, SweepState, sweep};

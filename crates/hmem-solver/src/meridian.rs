@@ -465,9 +465,7 @@ mod tests {
 
     /// The variational equations agree with central differences of whole shots.
     fn check<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64, p: f64) {
-        let field = Unrelaxed {
-            len: m.material.n_internal(),
-        };
+        let field = Unrelaxed::of(m);
         let mer = Meridian {
             membrane: m,
             field: &field,

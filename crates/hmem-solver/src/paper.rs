@@ -17,6 +17,7 @@ use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
 
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
+use crate::internal::{InternalState, unrelaxed_at};
 use crate::inversion::{Local, invert};
 use crate::meridian::Recorded;
 use crate::solution::{Equilibrium, Fields};
@@ -170,8 +171,12 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
         self.shoot(&m, xi, b, p, Some(&mut rec))?;
         // The fixed grid always ends at the rim.
         let y_rim = rec.z.last().copied().unwrap_or(0.0);
-        let mut fields = Fields::from_recorded(&rec, -y_rim);
-        fields.xi = self.nodal_columns(xi);
+        let grid = GridState {
+            values: xi,
+            width: self.problem.width(),
+            steps: self.radial_steps,
+        };
+        let fields = Fields::from_recorded(&rec, -y_rim).with_internal(&m, &grid);
         let volume = {
             // Trapezoidal quadrature of the volume on the grid, as a MATLAB script would.
             let mut v = 0.0;
@@ -200,7 +205,7 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
     /// paper's procedure computes for a hyperelastic scene.
     pub(crate) fn initial(&self, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
         self.check_steps(0.0)?;
-        let xi = vec![1.0; (self.radial_steps + 1) * self.problem.width()];
+        let xi = unrelaxed_at(&self.problem.membrane(0.0), self.radial_steps + 1);
         let guess = hint.unwrap_or_else(|| {
             crate::sphere::pole_stretch(
                 &self.problem.membrane(0.0),
@@ -220,15 +225,6 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
     /// equilibrium has no time steps).
     fn check_steps(&self, end: f64) -> Result<(), SolverError> {
         crate::rules::paper_steps(self.time_step, self.radial_steps, end)
-    }
-
-    /// The dashpot stretches at the grid's nodes (where the fields are), one column per
-    /// component.
-    fn nodal_columns(&self, xi: &[f64]) -> Vec<Vec<f64>> {
-        let w = self.problem.width();
-        (0..w)
-            .map(|c| (0..=self.radial_steps).map(|j| xi[j * w + c]).collect())
-            .collect()
     }
 
     /// dξ/dt at the nodes from the state recorded on them.
@@ -270,7 +266,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for PaperRun<'s, 'a, M> {
         method.check_steps(method.problem.spec.end)?;
         let problem = &method.problem;
         let nodes = method.radial_steps + 1;
-        let xi = vec![1.0; nodes * problem.width()];
+        let xi = unrelaxed_at(&problem.membrane(0.0), nodes);
         let mut stats = HistoryStats {
             radial_nodes: nodes,
             ..Default::default()
@@ -366,5 +362,30 @@ impl<M: MagnetTerm> PaperRun<'_, '_, M> {
             time,
             state: Some(self.eq.clone()),
         }))
+    }
+}
+
+/// ξ on the nodes of the paper's uniform grid, interpolated linearly in between (as its
+/// shots do).
+struct GridState<'a> {
+    values: &'a [f64],
+    width: usize,
+    steps: usize,
+}
+
+impl InternalState for GridState<'_> {
+    fn len(&self) -> usize {
+        self.width
+    }
+
+    fn at(&self, radius: f64, xi: &mut [f64]) {
+        let n = self.steps;
+        let u = (radius * n as f64).clamp(0.0, n as f64);
+        let j = (u.floor() as usize).min(n - 1);
+        let f = u - j as f64;
+        let w = self.width;
+        for (c, x) in xi.iter_mut().enumerate() {
+            *x = (1.0 - f) * self.values[j * w + c] + f * self.values[(j + 1) * w + c];
+        }
     }
 }

@@ -239,9 +239,7 @@ fn with_shooting<M: MagnetTerm, R>(
     tol: f64,
     f: impl FnOnce(&Shooting<'_, M, Unrelaxed>) -> Result<R, SolverError>,
 ) -> Result<R, SolverError> {
-    let field = Unrelaxed {
-        len: m.material.n_internal(),
-    };
+    let field = Unrelaxed::of(m);
     let s = Shooting::new(
         Meridian {
             membrane: m,

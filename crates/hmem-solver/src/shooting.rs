@@ -535,7 +535,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
                     pole_height,
                     volume: rim.volume + step * sens.volume_dl0,
                     fields: Fields::from_recorded(&rec, pole_height)
-                        .with_internal(self.meridian.field),
+                        .with_internal(self.meridian.membrane, self.meridian.field),
                 });
             }
             l0 = next.clamp(k + 0.5 * (l0 - k), k + 2.0 * (l0 - k));
@@ -631,7 +631,8 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             pole_stretch: l0,
             pole_height: rim.pole_height,
             volume: rim.volume,
-            fields: Fields::from_recorded(&rec, rim.pole_height).with_internal(self.meridian.field),
+            fields: Fields::from_recorded(&rec, rim.pole_height)
+                .with_internal(self.meridian.membrane, self.meridian.field),
         })
     }
 }
@@ -665,7 +666,8 @@ impl<M: MagnetTerm, F: InternalState> Shooting<'_, M, F> {
             pole_stretch: k,
             pole_height: 0.0,
             volume: 0.0,
-            fields: Fields::from_recorded(&rec, 0.0).with_internal(self.meridian.field),
+            fields: Fields::from_recorded(&rec, 0.0)
+                .with_internal(self.meridian.membrane, self.meridian.field),
         }
     }
 }

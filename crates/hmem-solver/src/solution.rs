@@ -1,5 +1,7 @@
 //! An equilibrium state along the reference radius, and what is read off it.
 
+use hmem_physics::{MagnetTerm, Membrane, Stretch};
+
 use crate::internal::InternalState;
 use crate::meridian::Recorded;
 
@@ -10,11 +12,8 @@ pub const FIELD_NAMES: [&str; 11] = [
     "R", "r", "z", "phi", "lambda1", "lambda2", "lambda3", "s1", "s2", "sigma1", "sigma2",
 ];
 
-/// The name of internal variable `component` (0, 1, … = ξ1, ξ2 of branch 0, then of branch
-/// 1, …): `xi1_0`, `xi2_0`, `xi1_1`, … (the branch index as in `material.maxwell[i]`).
-pub fn xi_name(component: usize) -> String {
-    format!("xi{}_{}", component % 2 + 1, component / 2)
-}
+/// The name of the column of the fibre tilt β (present when the fibre is free).
+pub const FIBRE_TILT_NAME: &str = "fibre_tilt";
 
 /// The fields of one equilibrium on the reference radii `radius` (docs/model.md §2; stresses / G).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -32,9 +31,14 @@ pub struct Fields {
     /// True stresses σ_i = λ_i s_i.
     pub sigma1: Vec<f64>,
     pub sigma2: Vec<f64>,
-    /// Dashpot stretches at each radius, one vector per component (ξ1, ξ2 of each branch in
-    /// order; see [`xi_name`]); empty for a hyperelastic membrane.
+    /// Internal variables at each radius, one vector per component (ξ1, ξ2 and, with a free
+    /// fibre, the dashpot shear of each branch in order); empty for a hyperelastic membrane.
     pub xi: Vec<Vec<f64>>,
+    /// The names of the components of `xi` (`hmem_physics::Membrane::internal_names`).
+    pub xi_names: Vec<String>,
+    /// The tilt β of the through-thickness fibre from the normal (rad), for a magnet that
+    /// shears the fibre; empty where the fibre stays normal.
+    pub fibre_tilt: Vec<f64>,
 }
 
 impl Fields {
@@ -62,21 +66,33 @@ impl Fields {
         f
     }
 
-    /// Fills the dashpot stretches from the internal state the equilibrium was solved under.
-    pub(crate) fn with_internal(mut self, state: &impl InternalState) -> Self {
+    /// Fills the internal variables from the state the equilibrium was solved under, and
+    /// the fibre tilt where `membrane` shears the fibre.
+    pub(crate) fn with_internal<M: MagnetTerm>(
+        mut self,
+        membrane: &Membrane<M>,
+        state: &impl InternalState,
+    ) -> Self {
         let w = state.len();
         let mut at = vec![1.0; w];
         self.xi = vec![Vec::with_capacity(self.radius.len()); w];
-        for &radius in &self.radius {
+        self.xi_names = membrane.internal_names();
+        self.fibre_tilt.clear();
+        for (j, &radius) in self.radius.iter().enumerate() {
             state.at(radius, &mut at);
             for (column, &x) in self.xi.iter_mut().zip(&at) {
                 column.push(x);
+            }
+            if M::SHEARS {
+                let s = Stretch::new(self.lambda1[j], self.lambda2[j], self.phi[j]);
+                self.fibre_tilt.push(membrane.fibre_tilt(&s, &at));
             }
         }
         self
     }
 
-    /// The columns in output order: [`FIELD_NAMES`], then the dashpot stretches.
+    /// The columns in output order: [`FIELD_NAMES`], the fibre tilt (where the fibre is
+    /// free), then the internal variables.
     pub fn columns(&self) -> Vec<(String, &[f64])> {
         let fixed: [&[f64]; 11] = [
             &self.radius,
@@ -92,18 +108,21 @@ impl Fields {
             &self.sigma2,
         ];
         let names = FIELD_NAMES.iter().map(|n| n.to_string());
+        let tilt = (!self.fibre_tilt.is_empty())
+            .then(|| (FIBRE_TILT_NAME.to_string(), &self.fibre_tilt[..]));
         let xi = self
-            .xi
+            .xi_names
             .iter()
-            .enumerate()
-            .map(|(c, v)| (xi_name(c), &v[..]));
-        names.zip(fixed).chain(xi).collect()
+            .cloned()
+            .zip(self.xi.iter().map(|v| &v[..]));
+        names.zip(fixed).chain(tilt).chain(xi).collect()
     }
 
     /// Mirrors the state through the plane of the ring (z → −z, φ → −φ): the solution for −P.
     pub(crate) fn mirrored(mut self) -> Self {
         self.z.iter_mut().for_each(|z| *z = -*z);
         self.phi.iter_mut().for_each(|p| *p = -*p);
+        self.fibre_tilt.iter_mut().for_each(|b| *b = -*b);
         self
     }
 

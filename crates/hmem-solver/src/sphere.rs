@@ -6,9 +6,11 @@
 
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
+use crate::internal::unrelaxed_at;
+
 /// Estimated pressure at pole stretch `l0`.
 pub fn pressure<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64) -> f64 {
-    pressure_with(m, &vec![1.0; m.material.n_internal()], k, l0)
+    pressure_with(m, &unrelaxed_at(m, 1), k, l0)
 }
 
 fn pressure_with<M: MagnetTerm>(m: &Membrane<M>, xi: &[f64], k: f64, l0: f64) -> f64 {
@@ -21,7 +23,7 @@ fn pressure_with<M: MagnetTerm>(m: &Membrane<M>, xi: &[f64], k: f64, l0: f64) ->
 /// Estimated pole stretch at pressure `p` (on the rising part of the estimate).
 pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
     // Coarse scan for the estimate's own maximum, then bisection on the rising part.
-    let xi = vec![1.0; m.material.n_internal()];
+    let xi = unrelaxed_at(m, 1);
     let pressure = |m, k, l| pressure_with(m, &xi, k, l);
     let (mut best, mut pbest) = (2.0 * k, f64::NEG_INFINITY);
     for i in 1..=8 {

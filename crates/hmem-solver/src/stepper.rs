@@ -33,9 +33,9 @@ impl<M: MagnetTerm> HistoryProblem<'_, M> {
         membrane_at(self.material, self.magnet, self.spec, t)
     }
 
-    /// The number of internal variables per point (two per Maxwell branch).
+    /// The number of internal variables per point ([`Membrane::n_internal`]).
     pub fn width(&self) -> usize {
-        self.material.n_internal()
+        Membrane::<M>::per_branch() * self.material.branches().len()
     }
 
     /// The applied pressure at time `t`.

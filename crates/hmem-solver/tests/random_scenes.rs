@@ -27,10 +27,7 @@ fn problem() -> impl Strategy<Value = Problem> {
                 }])
                 .unwrap()
             },
-            magnet: magnet.map(|(m, coupling)| Magnet {
-                model: MagnetModel::ALL[m],
-                coupling,
-            }),
+            magnet: magnet.map(|(m, coupling)| Magnet::new(MagnetModel::ALL[m], coupling)),
             tolerance: 10f64.powf(log_tol),
             output_points: 21,
         })

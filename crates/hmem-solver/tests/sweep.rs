@@ -9,10 +9,7 @@ fn base(tol: f64) -> Problem {
         prestretch: 1.0,
         control: Control::Pressure(0.5),
         material: Material::hyperelastic(),
-        magnet: Some(Magnet {
-            model: MagnetModel::Qu2024,
-            coupling: 0.0,
-        }),
+        magnet: Some(Magnet::new(MagnetModel::Qu2024, 0.0)),
         tolerance: tol,
         output_points: 11,
     }
@@ -30,10 +27,7 @@ fn sweep_points_equal_full_solves_and_come_back_coupling_major() {
             assert_eq!((point.pressure, point.coupling), (p, c));
             let mut problem = base(1e-9);
             problem.control = Control::Pressure(p);
-            problem.magnet = Some(Magnet {
-                model: MagnetModel::Qu2024,
-                coupling: c,
-            });
+            problem.magnet = Some(Magnet::new(MagnetModel::Qu2024, c));
             match (solve(&problem), &point.state) {
                 (Ok(full), Ok(s)) => {
                     let eq = &full.equilibrium;
@@ -75,10 +69,7 @@ fn sweep_over_couplings_needs_a_magnet() {
 fn paper_equilibrium_converges_at_fourth_order_in_the_radial_step() {
     let mut problem = base(1e-11);
     problem.control = Control::Pressure(0.9);
-    problem.magnet = Some(Magnet {
-        model: MagnetModel::Qu2024,
-        coupling: 0.1,
-    });
+    problem.magnet = Some(Magnet::new(MagnetModel::Qu2024, 0.1));
     let reference = equilibrium(&problem, None).unwrap();
     let errors: Vec<f64> = [25, 50, 100, 200]
         .into_iter()

@@ -35,6 +35,11 @@ pub trait MagnetTerm: Copy + Send + Sync + fmt::Debug + 'static {
     fn coupling(&self) -> f64;
     /// The same model at another coupling (a field that varies in time).
     fn with_coupling(self, c: f64) -> Self;
+    /// Whether the term pulls the through-thickness fibre off the normal (a rotation-
+    /// dependent model with a free fibre): the membrane energy is then the minimum over the
+    /// fibre shear, and each Maxwell branch carries a dashpot shear as a third internal
+    /// variable (docs/model.md §3).
+    const SHEARS: bool = false;
 }
 
 /// No applied field.
@@ -53,11 +58,50 @@ impl MagnetTerm for NoField {
     }
 }
 
-/// A magnetic model chosen by name with its signed coupling (κ for `qu2024`, m otherwise).
+/// The through-thickness fibre of a rotation-dependent magnet model (scene key
+/// `magnet.fibre`, docs/model.md §3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Fibre {
+    /// The fibre shears as the energy wants: the membrane limit of the 3D energy.
+    #[default]
+    Free,
+    /// The fibre stays normal to the surface (F N3 = λ3 n), as Kirchhoff–Love models assume.
+    Normal,
+}
+
+impl Fibre {
+    pub const ALL: [Fibre; 2] = [Self::Free, Self::Normal];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Free => "free",
+            Self::Normal => "normal",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
+/// A magnetic model chosen by name with its signed coupling (κ for `qu2024`, m otherwise)
+/// and its fibre (which `qu2024`, whose energy does not see the fibre, ignores).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Magnet {
     pub model: MagnetModel,
     pub coupling: f64,
+    pub fibre: Fibre,
+}
+
+impl Magnet {
+    /// The model at `coupling` with the default (free) fibre.
+    pub const fn new(model: MagnetModel, coupling: f64) -> Self {
+        Self {
+            model,
+            coupling,
+            fibre: Fibre::Free,
+        }
+    }
 }
 
 /// An operation on a magnet term of any type: [`visit_magnet`] calls it with the term of
@@ -71,7 +115,10 @@ pub trait MagnetVisitor {
 /// where a model's name becomes a type: a new model is a file in this directory, a variant
 /// of [`MagnetModel`] and its arms here and in [`MagnetModel::name`].
 pub fn visit_magnet<V: MagnetVisitor>(magnet: Option<Magnet>, visitor: V) -> V::Output {
-    let Some(Magnet { model, coupling }) = magnet else {
+    let Some(Magnet {
+        model, coupling, ..
+    }) = magnet
+    else {
         return visitor.visit(NoField);
     };
     match model {

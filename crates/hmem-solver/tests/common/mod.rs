@@ -24,6 +24,6 @@ pub fn viscous() -> Material {
 }
 
 pub fn with_magnet(mut p: Problem, model: MagnetModel, coupling: f64) -> Problem {
-    p.magnet = Some(Magnet { model, coupling });
+    p.magnet = Some(Magnet::new(model, coupling));
     p
 }
