@@ -67,15 +67,31 @@ def _fd(fun, x0, eps):
 
 class Membrane:
     def __init__(self, ne, degree=4, k=1.0, magnet=None, coupling=0.0, branches=(),
-                 qdeg=None):
+                 qdeg=None, fibre="normal", gamma_degree=None):
+        """fibre: "normal" (F N3 = l3 n, the closed forms of docs/model.md section 3) or
+        "free" (zhao2019/yan2023 only: F N3 = l3 n + gamma t1 with the fibre shear gamma an
+        extra unknown field, discontinuous P``gamma_degree``; see the README)."""
         t0 = time.perf_counter()
         _counter[0] += 1
         self.tag = f"m{_counter[0]}_"
         self.ne, self.degree, self.k = ne, degree, float(k)
         self.branches = [(float(f), float(tau)) for f, tau in branches]
+        if fibre not in ("normal", "free"):
+            raise ValueError(f"unknown fibre {fibre!r}")
+        self.fibre = fibre
+        # qu2024 (kappa/2 |F N3|^2) is minimised by the normal fibre: no shear field there
+        self.free = fibre == "free" and magnet in ("zhao2019", "yan2023")
         self.msh = dmesh.create_interval(MPI.COMM_SELF, ne, [0.0, 1.0])
-        self.V = fem.functionspace(self.msh, basix.ufl.element("Lagrange", "interval", degree,
-                                                               shape=(2,)))
+        Pk = basix.ufl.element("Lagrange", "interval", degree, shape=(2,))
+        if self.free:
+            gdeg = degree if gamma_degree is None else gamma_degree
+            self.gamma_degree = gdeg
+            Gk = basix.ufl.element("Lagrange", "interval", gdeg, discontinuous=True)
+            self.V = fem.functionspace(self.msh, basix.ufl.mixed_element([Pk, Gk]))
+            self.Vd = self.V.sub(0)
+        else:
+            self.V = fem.functionspace(self.msh, Pk)
+            self.Vd = self.V
         self.w = fem.Function(self.V)
         qdeg = qdeg or 2 * degree + 4
         self.qdeg = qdeg
@@ -83,15 +99,25 @@ class Membrane:
         dx = ufl.Measure("dx", domain=self.msh, metadata=md)
         self.Q = fem.functionspace(self.msh, basix.ufl.quadrature_element(
             "interval", value_shape=(), scheme="default", degree=qdeg))
+        # internal variables per branch: (xi1, xi2) = sqrt of the viscous Cv_11, Cv_22;
+        # free fibre: also Cv_13 (Cv_33 from det Cv = 1)
         self.xi = []
         for _ in self.branches:
             x1, x2 = fem.Function(self.Q), fem.Function(self.Q)
             x1.x.array[:] = 1.0
             x2.x.array[:] = 1.0
-            self.xi.append((x1, x2))
+            if self.free:
+                self.xi.append((x1, x2, fem.Function(self.Q)))
+            else:
+                self.xi.append((x1, x2))
 
         X = ufl.SpatialCoordinate(self.msh)[0]
-        u, z = self.w[0], self.w[1]
+        if self.free:
+            wd, gam = ufl.split(self.w)
+            u, z = wd[0], wd[1]
+        else:
+            u, z = self.w[0], self.w[1]
+            gam = None
         rp = u + X * u.dx(0)
         zp = z.dx(0)
         ga = 1.0 - sum(f for f, _ in self.branches)
@@ -100,6 +126,38 @@ class Membrane:
         self.magnet = magnet
         if magnet not in (None,) + MAGNET_MODELS + DIAGNOSTIC_MODELS:
             raise ValueError(f"unknown magnet model {magnet!r}")
+
+        def F3d(rp, zp, u, gam):
+            """3D deformation gradient, rows (r, theta, z), columns (R, Theta, Z):
+            F E_R = (r', 0, z'), F E_Theta = u e_theta, F N3 = d = l3 n + gam t1 with
+            t1 = (cos phi, sin phi), n = (-sin phi, cos phi) in (r, z); det F = 1."""
+            l1 = ufl.sqrt(rp**2 + zp**2)
+            l3 = 1.0 / (l1 * u)
+            co, si = rp / l1, zp / l1
+            dr = -l3 * si + gam * co
+            dz = l3 * co + gam * si
+            return ufl.as_matrix([[rp, 0.0, dr], [0.0, u, 0.0], [zp, 0.0, dz]])
+
+        def energy_free(rp, zp, u, gam):
+            """W from the 3D energies with the sheared fibre (free fibre)."""
+            F = F3d(rp, zp, u, gam)
+            C = F.T * F
+            W = ga / 2 * (ufl.tr(C) - 3)
+            for (f, _), (x1, x2, c13) in zip(self.branches, self.xi):
+                A, B = x1**2, x2**2
+                D = (1.0 / B + c13**2) / A          # Cv_33 from det Cv = 1
+                Cvi = ufl.as_matrix([[B * D, 0.0, -B * c13], [0.0, 1.0 / B, 0.0],
+                                     [-B * c13, 0.0, B * A]])
+                W += f / 2 * (ufl.inner(C, Cvi) - 3)
+            if magnet == "zhao2019":
+                W += -c * F[2, 2]                    # -m (F N3).e_z
+            elif magnet == "yan2023":
+                # polar rotation of the meridional block [[F_rR, F_rZ], [F_zR, F_zZ]]:
+                # angle theta = atan2(F_zR - F_rZ, F_rR + F_zZ); (R N3).e_z = cos(theta)
+                a = F[0, 0] + F[2, 2]
+                b = F[2, 0] - F[0, 2]
+                W += -c * a / ufl.sqrt(a**2 + b**2)
+            return W, C
 
         def energy(rp, zp, u):
             """W(r', z', l2 = u) per reference volume / G."""
@@ -122,13 +180,18 @@ class Membrane:
                 W += -c * rp / (l1s * u) - 0.5 * c**2 * zp**2 / l1s
             return W
 
-        W = energy(rp, zp, u)
         l1s = rp**2 + zp**2
         l2s = u**2
         l3s = 1.0 / (l1s * l2s)
-        # total hoop Cauchy stress / G: sigma2 = l2 dW/dl2 at fixed (r', z')
         uv = ufl.variable(u)
-        sigma2 = u * ufl.diff(energy(rp, zp, uv), uv)
+        if self.free:
+            W, C3 = energy_free(rp, zp, u, gam)
+            # total hoop Cauchy stress / G: sigma2 = l2 dW/dl2 at fixed (r', z', gamma)
+            sigma2 = u * ufl.diff(energy_free(rp, zp, uv, gam)[0], uv)
+        else:
+            W = energy(rp, zp, u)
+            # total hoop Cauchy stress / G: sigma2 = l2 dW/dl2 at fixed (r', z')
+            sigma2 = u * ufl.diff(energy(rp, zp, uv), uv)
         self.P = fem.Constant(self.msh, 0.0)
         r = X * u
         Pi = (W * X + 0.5 * self.P * r**2 * zp) * dx
@@ -143,12 +206,13 @@ class Membrane:
         self.kc = fem.Constant(self.msh, self.k)
         self.hc = fem.Constant(self.msh, 0.1)
         zero = fem.Constant(self.msh, 0.0)
-        d_u1 = fem.locate_dofs_topological(self.V.sub(0), fdim, rim)
-        d_z1 = fem.locate_dofs_topological(self.V.sub(1), fdim, rim)
-        d_z0 = fem.locate_dofs_topological(self.V.sub(1), fdim, pole)
-        bc_rim = [fem.dirichletbc(self.kc, d_u1, self.V.sub(0)),
-                  fem.dirichletbc(zero, d_z1, self.V.sub(1))]
-        bc_pole = fem.dirichletbc(self.hc, d_z0, self.V.sub(1))
+        Vd = self.Vd
+        d_u1 = fem.locate_dofs_topological(Vd.sub(0), fdim, rim)
+        d_z1 = fem.locate_dofs_topological(Vd.sub(1), fdim, rim)
+        d_z0 = fem.locate_dofs_topological(Vd.sub(1), fdim, pole)
+        bc_rim = [fem.dirichletbc(self.kc, d_u1, Vd.sub(0)),
+                  fem.dirichletbc(zero, d_z1, Vd.sub(1))]
+        bc_pole = fem.dirichletbc(self.hc, d_z0, Vd.sub(1))
         jo = jit_options()
         self.load_problem = NonlinearProblem(F, self.w, bcs=bc_rim, J=J,
                                              petsc_options_prefix=self.tag + "load_",
@@ -163,18 +227,19 @@ class Membrane:
         # directional derivative of the residual with respect to the internal variables
         self.dxi = []
         dF = None
-        for x1, x2 in self.xi:
-            d1, d2 = fem.Function(self.Q), fem.Function(self.Q)
-            self.dxi.append((d1, d2))
-            term = ufl.derivative(F, x1, d1) + ufl.derivative(F, x2, d2)
-            dF = term if dF is None else dF + term
+        for xt in self.xi:
+            ds_ = tuple(fem.Function(self.Q) for _ in xt)
+            self.dxi.append(ds_)
+            for x, d in zip(xt, ds_):
+                term = ufl.derivative(F, x, d)
+                dF = term if dF is None else dF + term
         self.dF_xi_form = fem.form(dF, jit_options=jo) if dF is not None else None
         self._ksp = None
         self.vol_form = fem.form(-math.pi * r**2 * zp * dx, jit_options=jo)
 
         # pole dofs (unrolled indices into w.x.array)
-        Vu, mu = self.V.sub(0).collapse()
-        Vz, mz = self.V.sub(1).collapse()
+        Vu, mu = Vd.sub(0).collapse()
+        Vz, mz = Vd.sub(1).collapse()
         mu, mz = np.asarray(mu).ravel(), np.asarray(mz).ravel()
         iu = int(np.argmin(np.abs(Vu.tabulate_dof_coordinates()[:, 0])))
         iz = int(np.argmin(np.abs(Vz.tabulate_dof_coordinates()[:, 0])))
@@ -187,8 +252,14 @@ class Membrane:
         pts, _ = basix.make_quadrature(basix.CellType.interval, qdeg)
         self.nq = pts.shape[0]
         self.cells = np.arange(self.msh.topology.index_map(1).size_local, dtype=np.int32)
-        self.stretch_expr = fem.Expression(ufl.as_vector([l1s, l2s, l3s]), pts,
-                                           jit_options=jo)
+        if self.free:
+            # C = F^T F in (R, Theta, Z): C_11, C_22, C_13 (= l1 gamma), C_33 (= l3^2 + gamma^2)
+            self.stretch_expr = fem.Expression(
+                ufl.as_vector([C3[0, 0], C3[1, 1], C3[0, 2], C3[2, 2]]), pts, jit_options=jo)
+            self.gamma_expr = fem.Expression(gam, pts, jit_options=jo)
+        else:
+            self.stretch_expr = fem.Expression(ufl.as_vector([l1s, l2s, l3s]), pts,
+                                               jit_options=jo)
         self.qdofs = self.Q.dofmap.list[self.cells]          # (ncells, nq)
         self.rim_expr = fem.Expression(ufl.as_vector([rp, zp, X]), np.array([[0.0], [1.0]]),
                                        jit_options=jo)
@@ -241,21 +312,30 @@ class Membrane:
 
     def stretches_q(self):
         """(l1^2, l2^2, l3^2) at the dofs of Q (arrays in Q dof order)."""
-        a = self.stretch_expr.eval(self.msh, self.cells).reshape(len(self.cells), self.nq, 3)
-        out = np.empty((3, self.Q.dofmap.index_map.size_local))
-        for j in range(3):
+        nc = 4 if self.free else 3
+        a = self.stretch_expr.eval(self.msh, self.cells).reshape(len(self.cells), self.nq, nc)
+        out = np.empty((nc, self.Q.dofmap.index_map.size_local))
+        for j in range(nc):
             out[j, self.qdofs.ravel()] = a[:, :, j].ravel()
         return out
 
+    def max_abs_gamma(self):
+        """max |gamma| over the quadrature points (free fibre), else 0."""
+        if not self.free:
+            return 0.0
+        return float(np.max(np.abs(self.gamma_expr.eval(self.msh, self.cells))))
+
     def get_xi(self):
-        return [np.array([x1.x.array.copy(), x2.x.array.copy()]) for x1, x2 in self.xi]
+        return [np.array([x.x.array.copy() for x in xt]) for xt in self.xi]
 
     def set_xi(self, xs):
-        for (x1, x2), a in zip(self.xi, xs):
-            x1.x.array[:] = a[0]
-            x2.x.array[:] = a[1]
+        for xt, a in zip(self.xi, xs):
+            for x, ai in zip(xt, a):
+                x.x.array[:] = ai
 
     def xi_rates(self):
+        if self.free:
+            return self._xi_rates_free()
         l1s, l2s, l3s = self.stretches_q()
         out = []
         for (f, tau), (x1, x2) in zip(self.branches, self.xi):
@@ -263,6 +343,22 @@ class Membrane:
             e1, e2, e3 = l1s / a**2, l2s / b**2, l3s * a**2 * b**2
             out.append(np.array([a / (6 * tau) * (2 * e1 - e2 - e3),
                                  b / (6 * tau) * (2 * e2 - e1 - e3)]))
+        return out
+
+    def _xi_rates_free(self):
+        """The 3D Maxwell law dCv/dt = (C - I1e/3 Cv)/tau, I1e = tr(C Cv^-1), for
+        Cv = [[A, 0, c], [0, B, 0], [c, 0, D]] (A = xi1^2, B = xi2^2, D from det Cv = 1);
+        rates of (xi1, xi2, c): dxi1/dt = dA/dt / (2 xi1), dxi2/dt = dB/dt / (2 xi2)."""
+        C11, C22, C13, C33 = self.stretches_q()
+        out = []
+        for (f, tau), (x1, x2, c13) in zip(self.branches, self.xi):
+            a, b, c = x1.x.array, x2.x.array, c13.x.array
+            A, B = a * a, b * b
+            D = (1.0 / B + c * c) / A
+            I1e = B * D * C11 - 2.0 * B * c * C13 + B * A * C33 + C22 / B
+            out.append(np.array([(C11 - I1e / 3 * A) / (2 * tau * a),
+                                 (C22 - I1e / 3 * B) / (2 * tau * b),
+                                 (C13 - I1e / 3 * c) / tau]))
         return out
 
     # ------------------------------------------------------------- load control
@@ -490,9 +586,9 @@ class Membrane:
         self._Peq(xs, h, P)
         self.set_xi(xs)
         f = self.xi_rates()
-        for (d1, d2), ff in zip(self.dxi, f):
-            d1.x.array[:] = ff[0]
-            d2.x.array[:] = ff[1]
+        for dt_, ff in zip(self.dxi, f):
+            for d, fi in zip(dt_, ff):
+                d.x.array[:] = fi
         Jf = fp.assemble_matrix(self.J_form)
         Jf.assemble()
         JD = fp.assemble_matrix(self.J_form, bcs=self.bcs_disp)

@@ -57,19 +57,22 @@ def load_scene(path: pathlib.Path) -> dict:
         for b in s["material"].get("maxwell", []):
             _check_keys(b, {"fraction", "relaxation_time"}, f"{path}: maxwell branch")
             branches.append((float(b["fraction"]), float(b["relaxation_time"])))
-    magnet, coupling = None, 0.0
+    magnet, coupling, fibre = None, 0.0, "free"
     if "magnet" in s:
-        _check_keys(s["magnet"], {"model", "coupling"}, f"{path}: magnet")
+        _check_keys(s["magnet"], {"model", "coupling", "fibre"}, f"{path}: magnet")
         magnet, coupling = s["magnet"]["model"], float(s["magnet"]["coupling"])
         if magnet not in M.MAGNET_MODELS:
             raise InputError(f"{path}: unknown magnet model {magnet!r}")
+        fibre = s["magnet"].get("fibre", "free")
+        if fibre not in ("free", "normal"):
+            raise InputError(f"{path}: unknown magnet.fibre {fibre!r} (free | normal)")
     tm = None
     if "time" in s:
         _check_keys(s["time"], {"end", "outputs"}, f"{path}: time")
         tm = {"end": float(s["time"]["end"]),
               "outputs": [float(t) for t in s["time"].get("outputs", [s["time"]["end"]])]}
     return {"k": float(s["prestretch"]), "P": float(s["pressure"]), "branches": branches,
-            "magnet": magnet, "coupling": coupling, "time": tm}
+            "magnet": magnet, "coupling": coupling, "fibre": fibre, "time": tm}
 
 
 def _tname(t):
@@ -80,7 +83,9 @@ def compute_level(kind, sc, quantities, level, disc):
     """Returns ({quantity: value}, compile_seconds) for one refinement level."""
     ne, deg = level["mesh"], disc["degree"]
     mk = lambda branches: M.Membrane(ne, degree=deg, k=sc["k"], magnet=sc["magnet"],  # noqa
-                                     coupling=sc["coupling"], branches=branches)
+                                     coupling=sc["coupling"], branches=branches,
+                                     fibre=sc["fibre"],
+                                     gamma_degree=disc.get("gamma_degree"))
     out, comp = {}, 0.0
     diag = {}
     static_q = [q for q in quantities if not q.startswith("limit_")]
