@@ -3,7 +3,7 @@
 //!
 //! Nothing is computed here: [`mod@crate::compute`] runs the scenes, [`mod@crate::render`] draws.
 
-use hmem_physics::MagnetModel;
+use hmem_physics::{Fibre, MagnetModel};
 
 /// What an axis shows (all non-dimensional as in the paper, Appendix A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,6 +61,8 @@ impl Quantity {
 pub struct Variation {
     /// Replaces `magnet.model`.
     pub model: Option<MagnetModel>,
+    /// Replaces `magnet.fibre`.
+    pub fibre: Option<Fibre>,
     /// Replaces `magnet.applied_field` (T; the scene's magnet must be given in tesla).
     pub applied_field: Option<f64>,
     /// Replaces `pressure` by a constant.
@@ -623,16 +625,21 @@ pub fn figures() -> Vec<Figure> {
             id: "models",
             caption: "The three magnetic energies on one scene (not in the paper): pole deflection z* \
                       against p* at t* = 0 for B_applied = −0.02, 0, 0.02 T (Br = 0.143 T, G = 71.7 kPa): \
-                      (a) qu2024, the paper's printed (κ/2)λ₃², (b) zhao2019, −m λ₃ cos φ, \
-                      (c) yan2023, −m cos φ. They disagree in the sign of the field's effect.",
+                      (a) qu2024, the paper's printed (κ/2)λ₃²; (b) zhao2019 and (c) yan2023 with the \
+                      free fibre (the membrane limits of −m (F N₃)·e_z and −m (R N₃)·e_z, hmem's default); \
+                      (d) zhao2019, −m λ₃ cos φ, and (e) yan2023, −m cos φ, with the fibre kept normal. \
+                      The models disagree in the sign of the field's effect; the fibre changes z* by \
+                      O(m²), under 0.1 % here (m = ±0.032).",
             columns: 3,
             panels: [
-                ("(a)", MagnetModel::Qu2024),
-                ("(b)", MagnetModel::Zhao2019),
-                ("(c)", MagnetModel::Yan2023),
+                ("(a)", MagnetModel::Qu2024, Fibre::Free),
+                ("(b)", MagnetModel::Zhao2019, Fibre::Free),
+                ("(c)", MagnetModel::Yan2023, Fibre::Free),
+                ("(d)", MagnetModel::Zhao2019, Fibre::Normal),
+                ("(e)", MagnetModel::Yan2023, Fibre::Normal),
             ]
             .iter()
-            .map(|&(label, model)| models_panel(label, model))
+            .map(|&(label, model, fibre)| models_panel(label, model, fibre))
             .collect(),
         },
     ]
@@ -685,9 +692,9 @@ pub const MODEL_FIELDS: [(f64, &str); 3] = [
     (0.02, "B_applied = 0.02 T"),
 ];
 
-/// One panel of `models`: z* against p* for the fields of [`MODEL_FIELDS`] under one model,
-/// from the Fig. 19 base scene (hyperelastic, magnet in tesla).
-fn models_panel(label: &'static str, model: MagnetModel) -> Panel {
+/// One panel of `models`: z* against p* for the fields of [`MODEL_FIELDS`] under one model
+/// and fibre, from the Fig. 19 base scene (hyperelastic, magnet in tesla).
+fn models_panel(label: &'static str, model: MagnetModel, fibre: Fibre) -> Panel {
     let pressures = Range {
         start: 0.05,
         end: 1.85,
@@ -695,7 +702,10 @@ fn models_panel(label: &'static str, model: MagnetModel) -> Panel {
     };
     Panel {
         label,
-        title: model.name().to_string(),
+        title: match (model, fibre) {
+            (MagnetModel::Qu2024, _) => model.name().to_string(),
+            _ => format!("{}, {} fibre", model.name(), fibre.name()),
+        },
         x: Quantity::Pressure,
         y: Quantity::Height,
         content: Content::Lines(
@@ -707,6 +717,7 @@ fn models_panel(label: &'static str, model: MagnetModel) -> Panel {
                         "fig19_base.json",
                         Variation {
                             model: Some(model),
+                            fibre: Some(fibre),
                             applied_field: Some(b),
                             equilibrium_only: true,
                             ..Variation::default()

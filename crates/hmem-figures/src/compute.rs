@@ -421,6 +421,12 @@ fn prepare(
         })?;
         magnet.model = model.name().to_string();
     }
+    if let Some(fibre) = vary.fibre {
+        let magnet = scene.magnet.as_mut().ok_or_else(|| {
+            unsuitable("a magnet's fibre is varied but the scene has no magnet".into())
+        })?;
+        magnet.fibre = Some(fibre.name().to_string());
+    }
     if let Some(b) = vary.applied_field {
         let magnet = scene
             .magnet

@@ -409,16 +409,24 @@ fn models_disagree_in_the_sign_of_the_field_effect() {
         z(0, plus) > z(0, zero) && z(0, zero) > z(0, minus),
         "qu2024"
     );
-    for panel in [1, 2] {
+    // Panels (b)-(e): zhao2019 and yan2023, free and normal fibre.
+    for panel in [1, 2, 3, 4] {
         assert!(
             z(panel, plus) < z(panel, zero) && z(panel, zero) < z(panel, minus),
             "panel {panel}"
         );
     }
-    // Without field the three models are the same membrane.
-    let base: Vec<f64> = (0..3).map(|p| z(p, zero)).collect();
-    assert!(
-        (base[0] - base[1]).abs() < 1e-9 && (base[0] - base[2]).abs() < 1e-9,
-        "{base:?}"
-    );
+    // Without field the models and fibres are the same membrane.
+    let base: Vec<f64> = (0..5).map(|p| z(p, zero)).collect();
+    assert!(base.iter().all(|b| (b - base[0]).abs() < 1e-9), "{base:?}");
+    // The free fibre lowers the energy by O(m²): it changes z* by under 0.1 % here.
+    for (free, normal) in [(1, 3), (2, 4)] {
+        for b in [minus, plus] {
+            let (f, n) = (z(free, b), z(normal, b));
+            assert!(
+                (f - n).abs() < 1e-3 * n,
+                "panels {free}/{normal} at {b}: {f} vs {n}"
+            );
+        }
+    }
 }
