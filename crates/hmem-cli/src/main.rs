@@ -4,7 +4,9 @@
 //! Exit status: 0 on success (a history that ends in an instability included); 2 when the
 //! input is at fault (the scene does not parse or validate, or asks for something with no
 //! solution, such as a pressure above the limit pressure at t = 0 of a scene without `time`);
-//! 1 for any other failure. Nothing is written unless the solve succeeded.
+//! 1 for any other failure (docs/scene.md, "Exit status"). Nothing is written unless the
+//! solve succeeded, and the files of a run are moved into the output directory only when
+//! every one of them was written (hmem-io stages them in a temporary directory beside it).
 
 // The doc comments of the argument structs are the `--help` text, where `<id>` is a
 // placeholder, not HTML.
@@ -16,7 +18,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use hmem_io::{HistoryOutcome, IoError, Job, Outcome, Scene};
+use hmem_io::{HistoryOutcome, IoError, Job, Outcome, STDIN_NAME, Scene};
 use hmem_solver::{ErrorKind, Instability, Method, Report, SolverError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -39,8 +41,10 @@ enum Command {
     /// `time` runs its creep history and also writes DIR/history.csv and the fields at the
     /// output times.
     Run {
+        /// A scene file (docs/scene.md); `-` for standard input.
         scene: PathBuf,
-        /// Output directory [default: out/<scene file stem>].
+        /// Output directory [default: out/<scene file stem>, out/stdin for `-`]. Files of the
+        /// same names are replaced, others left alone; on an error nothing in it changes.
         #[arg(long, value_name = "DIR", conflicts_with = "summary")]
         out: Option<PathBuf>,
         /// Print the summary as one JSON object on stdout and write no files.
@@ -50,8 +54,10 @@ enum Command {
     /// Trace the equilibrium curve P(λ0) through the limit point (the scene's pressure or
     /// pole stretch is ignored); write DIR/curve.csv and DIR/curve.json.
     Curve {
+        /// A scene file (docs/scene.md); `-` for standard input.
         scene: PathBuf,
-        /// Output directory [default: out/<scene file stem>].
+        /// Output directory [default: out/<scene file stem>, out/stdin for `-`]. Files of the
+        /// same names are replaced, others left alone; on an error nothing in it changes.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Number of points, the flat state included.
@@ -98,13 +104,16 @@ fn run(command: Command) -> anyhow::Result<()> {
             out,
             summary,
         } => {
+            let dir = out.unwrap_or_else(|| default_dir(&file));
+            if !summary {
+                check_out(&dir)?;
+            }
             let (scene, job) = load(&file)?;
-            let outcome = solve(&job, !summary).with_context(|| file.display().to_string())?;
+            let outcome = solve(&job, !summary).with_context(|| name(&file))?;
             if summary {
                 println!("{}", hmem_io::outcome_summary(&scene, &outcome));
                 return Ok(());
             }
-            let dir = out.unwrap_or_else(|| default_dir(&file));
             match &outcome {
                 Outcome::Equilibrium(report) => {
                     hmem_io::write_result(&dir, &scene, report)?;
@@ -135,10 +144,11 @@ fn run(command: Command) -> anyhow::Result<()> {
             points,
             overshoot,
         } => {
-            let (scene, job) = load(&file)?;
-            let curve = hmem_solver::curve(&job.problem, points, overshoot)
-                .with_context(|| file.display().to_string())?;
             let dir = out.unwrap_or_else(|| default_dir(&file));
+            check_out(&dir)?;
+            let (scene, job) = load(&file)?;
+            let curve =
+                hmem_solver::curve(&job.problem, points, overshoot).with_context(|| name(&file))?;
             hmem_io::write_curve(&dir, &scene, &curve)?;
             eprintln!(
                 "wrote {} and {} ({} points); limit pressure {:.6} at pole stretch {:.6}",
@@ -159,12 +169,56 @@ fn run(command: Command) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Reads and validates the scene: everything that can be wrong with it is found here,
-/// before any directory is created.
+/// Reads and validates the scene (`-`: from standard input): everything that can be wrong
+/// with it is found here, before any directory is created.
 fn load(file: &Path) -> Result<(Scene, Job), IoError> {
-    let scene = hmem_io::load_scene(file)?;
-    let job = scene.to_job().map_err(|e| e.in_file(file))?;
+    let scene = if is_stdin(file) {
+        hmem_io::read_scene(std::io::stdin().lock(), Path::new(STDIN_NAME))?
+    } else {
+        hmem_io::load_scene(file)?
+    };
+    let job = scene
+        .to_job()
+        .map_err(|e| e.in_file(Path::new(&name(file))))?;
     Ok((scene, job))
+}
+
+/// `-` names standard input.
+fn is_stdin(file: &Path) -> bool {
+    file.as_os_str() == "-"
+}
+
+/// The scene's name in messages: its path, or `<stdin>`.
+fn name(file: &Path) -> String {
+    if is_stdin(file) {
+        STDIN_NAME.to_string()
+    } else {
+        file.display().to_string()
+    }
+}
+
+/// An error in the command line (exit status 2), found before anything is solved.
+#[derive(Debug)]
+struct UsageError(String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// `--out` must name a directory, or nothing yet (it is created).
+fn check_out(dir: &Path) -> Result<(), UsageError> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(UsageError(format!(
+            "--out: {} is a file, not a directory (give the directory to write the results \
+             into)",
+            dir.display()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// Runs the job; a history shows a progress bar on stderr if `show` and stderr is a terminal.
@@ -253,14 +307,21 @@ fn describe_history(h: &HistoryOutcome) -> String {
     }
 }
 
-/// `out/<scene file stem>`.
+/// `out/<scene file stem>`; `out/stdin` for a scene on standard input.
 fn default_dir(scene: &Path) -> PathBuf {
+    if is_stdin(scene) {
+        return Path::new("out").join("stdin");
+    }
     let stem = scene.file_stem().unwrap_or_else(|| "scene".as_ref());
     Path::new("out").join(stem)
 }
 
-/// 2 when the input is at fault, 1 otherwise.
+/// 2 when the input is at fault (the scene or the command line), 1 otherwise
+/// (docs/scene.md, "Exit status").
 fn exit_status(e: &anyhow::Error) -> u8 {
+    if e.downcast_ref::<UsageError>().is_some() {
+        return 2;
+    }
     if let Some(io) = e.downcast_ref::<IoError>() {
         return if io.is_input_error() { 2 } else { 1 };
     }
@@ -277,4 +338,54 @@ fn exit_status(e: &anyhow::Error) -> u8 {
 /// finder that did not converge, worth reporting as a bug.
 fn caused_by_input(e: &SolverError) -> bool {
     e.kind() != ErrorKind::NotConverged
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn status(e: impl std::error::Error + Send + Sync + 'static) -> u8 {
+        exit_status(&anyhow::Error::new(e).context("scene.json"))
+    }
+
+    #[test]
+    fn exit_statuses_follow_the_documented_classes() {
+        let no_convergence = SolverError::NoConvergence {
+            what: "the pole stretch",
+            evaluations: 100,
+        };
+        assert_eq!(no_convergence.kind(), ErrorKind::NotConverged);
+        assert_eq!(
+            status(no_convergence),
+            1,
+            "a root finder that does not converge"
+        );
+        let above = SolverError::AboveLimitPressure {
+            pressure: 5.0,
+            limit_pressure: 1.879,
+        };
+        assert_eq!(status(above), 2, "no solution: the input is at fault");
+        let stalled = SolverError::HistoryStalled {
+            time: 0.4,
+            reason: "left the tensile domain".into(),
+        };
+        assert_eq!(status(stalled), 2);
+        let compressed = SolverError::CompressedPole {
+            pole_stretch: 1.1,
+            stress: -0.1,
+        };
+        assert_eq!(status(compressed), 2);
+        let write = IoError::Write {
+            file: "out/x/result.json".into(),
+            error: std::io::Error::other("disk full"),
+        };
+        assert_eq!(status(write), 1, "a file that cannot be written");
+        let read = IoError::Read {
+            file: "x.json".into(),
+            error: std::io::Error::from(std::io::ErrorKind::NotFound),
+        };
+        assert_eq!(status(read), 2, "the scene file cannot be read");
+        assert_eq!(status(UsageError("bad --out".into())), 2);
+        assert_eq!(exit_status(&anyhow::anyhow!("something else")), 1);
+    }
 }

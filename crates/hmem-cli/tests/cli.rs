@@ -590,3 +590,305 @@ fn every_kind_of_bad_scene_exits_2_with_its_path_and_writes_nothing() {
         }
     }
 }
+
+/// `hmem ARGS` in `cwd` with `input` on standard input.
+fn hmem_with_stdin(args: &[&str], cwd: &Path, input: &str) -> Output {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hmem"))
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("hmem runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// Every file under `dir` (recursively) with its contents, sorted: a directory's state.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(dir).unwrap().display().to_string();
+            if p.is_dir() {
+                out.push((format!("{rel}/"), Vec::new()));
+                stack.push(p);
+            } else {
+                out.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn a_failed_write_leaves_the_output_directory_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "creep.json",
+        "0.8",
+        r#"{"end": 4, "outputs": [2]}"#,
+    );
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["run", &fixture("hyper_p06"), "--out", "res"],
+            "fields.csv",
+        ),
+        // The history's last file is in the way: all the others were written by then.
+        (&["run", "creep.json", "--out", "res"], "fields_t2.csv"),
+        (
+            &["curve", &fixture("hyper_p06"), "--out", "res"],
+            "curve.csv",
+        ),
+    ];
+    for (args, blocked) in cases {
+        let out = dir.path().join("res");
+        let _ = std::fs::remove_dir_all(&out);
+        std::fs::create_dir_all(out.join(blocked)).unwrap();
+        std::fs::write(out.join("result.json"), "an earlier result").unwrap();
+        std::fs::write(out.join("curve.json"), "an earlier curve").unwrap();
+        std::fs::write(out.join("notes.txt"), "mine").unwrap();
+        let before = snapshot(&out);
+        let o = hmem(args, dir.path());
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!("res/{blocked}: cannot write: is a directory")),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.matches("is a directory").count(), 1, "{err}");
+        assert_eq!(snapshot(&out), before, "{args:?}: res changed");
+        assert_eq!(
+            entries(dir.path()),
+            ["creep.json", "res"],
+            "{args:?}: the temporary directory is removed"
+        );
+    }
+}
+
+#[test]
+fn a_successful_run_replaces_its_files_and_leaves_the_others() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a/b/res");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("result.json"), "an earlier result").unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = hmem(
+        &["run", &fixture("hyper_p06"), "--out", "a/b/res"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(entries(&out), ["fields.csv", "notes.txt", "result.json"]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert_eq!(read_json(&out.join("result.json"))["pressure"], 0.6);
+    assert_eq!(
+        entries(&dir.path().join("a/b")),
+        ["res"],
+        "no temporary left"
+    );
+    // A new directory, with parents, is created.
+    let o = hmem(
+        &["curve", &fixture("hyper_p06"), "--out", "c/d"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        entries(&dir.path().join("c/d")),
+        ["curve.csv", "curve.json"]
+    );
+    assert_eq!(entries(&dir.path().join("c")), ["d"]);
+}
+
+#[test]
+fn out_naming_a_file_is_refused_before_solving() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("taken"), "a file").unwrap();
+    for args in [
+        vec!["run", &fixture("hyper_p06"), "--out", "taken"],
+        vec!["curve", &fixture("hyper_p06"), "--out", "taken"],
+    ] {
+        let o = hmem(&args, dir.path());
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("taken is a file, not a directory"), "{err}");
+        assert_eq!(entries(dir.path()), ["taken"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("taken")).unwrap(),
+            "a file"
+        );
+    }
+}
+
+#[test]
+fn a_scene_on_standard_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = std::fs::read_to_string(fixture("hyper_p06")).unwrap();
+    let o = hmem_with_stdin(&["run", "-", "--summary"], dir.path(), &scene);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["pressure"], 0.6);
+    let o = hmem_with_stdin(&["run", "-"], dir.path(), &scene);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        entries(&dir.path().join("out/stdin")),
+        ["fields.csv", "result.json"]
+    );
+    let o = hmem_with_stdin(&["curve", "-", "--out", "c"], dir.path(), &scene);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(entries(&dir.path().join("c")), ["curve.csv", "curve.json"]);
+    // Errors name `<stdin>`, from the parser, the validation and the solver.
+    for (text, want) in [
+        (
+            r#"{"pressure": 0.6, "colour": 1}"#,
+            "<stdin>: at `colour`: unknown field",
+        ),
+        (
+            r#"{"pressure": 0.6, "tolerance": 0}"#,
+            "<stdin>: at `tolerance`: tolerance must be in",
+        ),
+        (
+            r#"{"pressure": 5}"#,
+            "<stdin>: pressure 5 is above the limit",
+        ),
+        (
+            "[1, 2]",
+            "<stdin>: at top level: a scene is a JSON object (docs/scene.md), got an array",
+        ),
+    ] {
+        let o = hmem_with_stdin(&["run", "-", "--summary"], dir.path(), text);
+        assert_eq!(o.status.code(), Some(2), "{text}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{text}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn help_describes_the_scene_argument() {
+    for command in ["run", "curve"] {
+        let o = hmem(&[command, "--help"], Path::new("."));
+        assert!(o.status.success());
+        let help = String::from_utf8(o.stdout).unwrap();
+        assert!(
+            help.contains("<SCENE>  A scene file (docs/scene.md); `-` for standard input"),
+            "{help}"
+        );
+    }
+}
+
+#[test]
+fn an_unreadable_scene_says_why_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hmem(&["run", "missing.json", "--summary"], dir.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(
+        err.trim_end(),
+        "error: missing.json: cannot read the scene: No such file or directory (os error 2)"
+    );
+}
+
+#[test]
+fn a_scene_with_a_byte_order_mark_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bom.json"), "\u{feff}{\"pressure\": 0.6}").unwrap();
+    assert_eq!(run_summary("bom.json", dir.path())["pressure"], 0.6);
+}
+
+#[test]
+fn result_json_has_one_line_per_column_and_reads_back_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    creep_scene(
+        dir.path(),
+        "creep.json",
+        "0.8",
+        r#"{"end": 4, "outputs": [2]}"#,
+    );
+    let o = hmem(&["run", "creep.json", "--out", "res"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("res");
+    let text = std::fs::read_to_string(out.join("result.json")).unwrap();
+    // Each field and each history column is one line: `"name": [x, y, ...]`.
+    let (_, fields) = read_csv(&out.join("fields.csv"));
+    for (j, name) in FIELDS_HEADER.split(',').enumerate() {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("\"{name}\": [")))
+            .unwrap_or_else(|| panic!("no line for {name}"));
+        assert!(line.ends_with("],") || line.ends_with(']'), "{line}");
+        // The numbers of the line are those of the CSV, bit for bit.
+        let json: Vec<f64> =
+            serde_json::from_str(line.trim_end_matches(',').split_once(": ").unwrap().1).unwrap();
+        let csv: Vec<u64> = fields.iter().map(|r| r[j].to_bits()).collect();
+        assert_eq!(
+            json.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            csv,
+            "{name}"
+        );
+    }
+    let lines = text.lines().count();
+    assert!(lines < 200, "{lines} lines");
+    let result = read_json(&out.join("result.json"));
+    let (_, history) = read_csv(&out.join("history.csv"));
+    let column = |name: &str| -> Vec<u64> {
+        result["history"][name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap().to_bits())
+            .collect()
+    };
+    for (j, name) in ["time", "pressure", "pole_stretch", "pole_height", "volume"]
+        .into_iter()
+        .enumerate()
+    {
+        let csv: Vec<u64> = history.iter().map(|r| r[j].to_bits()).collect();
+        assert_eq!(column(name), csv, "{name}");
+    }
+    let tabs = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("\"time\": ["))
+        .count();
+    assert_eq!(tabs, 1, "the history's time column");
+}
+
+#[test]
+fn a_history_that_leaves_the_tensile_domain_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    // An opposing zhao2019 field stronger than the relaxing membrane's tension.
+    std::fs::write(
+        dir.path().join("stall.json"),
+        r#"{"pressure": 0.8, "magnet": {"model": "zhao2019", "coupling": -0.8, "fibre": "normal"},
+            "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": 1}]},
+            "time": {"end": 2}}"#,
+    )
+    .unwrap();
+    for args in [
+        vec!["run", "stall.json", "--summary"],
+        vec!["run", "stall.json", "--out", "o"],
+    ] {
+        let o = hmem(&args, dir.path());
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: stall.json: the creep history stalled at t = "),
+            "{err}"
+        );
+        assert!(err.contains("left the tensile domain"), "{err}");
+        assert!(o.stdout.is_empty());
+        assert_eq!(entries(dir.path()), ["stall.json"], "nothing written");
+    }
+}

@@ -16,17 +16,21 @@ pub enum IoError {
         path: String,
         message: String,
     },
-    #[error("{}: cannot read the scene: {source}", file.display())]
+    /// The scene file (or standard input, named `<stdin>`) cannot be read. The OS error is
+    /// part of the message and not a [`std::error::Error::source`], so that printing the
+    /// chain of causes (anyhow's `{:#}`) does not repeat it.
+    #[error("{}: cannot read the scene: {error}", file.display())]
     Read {
         file: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
-    #[error("{}: cannot write: {source}", file.display())]
+    /// A result file cannot be written (`file` is where it was to go, not the temporary
+    /// directory it is staged in); nothing of the output directory was changed. As for
+    /// `Read`, the OS error is part of the message only.
+    #[error("{}: cannot write: {error}", file.display())]
     Write {
         file: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 

@@ -3,9 +3,10 @@
 //! `curve.csv` of an equilibrium curve. All numbers are non-dimensional. The names of the
 //! columns come from the solver ([`Fields::columns`], [`History::columns`]); a value that a
 //! method does not compute is `null` in JSON and an empty cell in CSV.
+//!
+//! The files of one run are written all or none (see `crate::output`): into a temporary
+//! directory beside the output directory first, then moved in.
 
-use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use hmem_solver::ERROR_METHOD;
@@ -17,6 +18,7 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use crate::error::IoError;
+use crate::output::Staging;
 use crate::scene::Scene;
 use crate::units::RESULT_UNITS;
 
@@ -211,7 +213,7 @@ pub fn outcome_summary(scene: &Scene, outcome: &Outcome) -> Value {
 }
 
 /// Writes `dir/result.json` (summary, units, limit point, fields) and `dir/fields.csv`,
-/// creating `dir` if needed.
+/// creating `dir` if needed; on an error `dir` is left as it was.
 pub fn write_result(dir: &Path, scene: &Scene, report: &Report) -> Result<(), IoError> {
     let fields = &report.equilibrium.fields;
     let mut result = Summary::of_report(scene, report).to_json();
@@ -220,15 +222,17 @@ pub fn write_result(dir: &Path, scene: &Scene, report: &Report) -> Result<(), Io
         map.insert("limit".into(), limit_json(&report.limit));
         map.insert("fields".into(), fields_json(fields));
     }
-    create_dir(dir)?;
-    write_json(&dir.join("result.json"), &result)?;
-    write_fields_csv(&dir.join("fields.csv"), fields)
+    let mut out = Staging::new(dir)?;
+    out.write("result.json", json_text(&result).as_bytes())?;
+    out.write("fields.csv", fields_csv(fields).as_bytes())?;
+    out.commit().map(|_| ())
 }
 
 /// Writes the files of a history to `dir` (created if needed) and returns their paths:
 /// `result.json` (the history summary, `units`, `limit` and `fields` of t = 0, `history`,
 /// `snapshots`, `instability`), `fields.csv` (t = 0, if there is an equilibrium then),
 /// `history.csv`, `fields_t<time>.csv` per output time reached and `fields_instability.csv`.
+/// On an error `dir` is left as it was.
 pub fn write_history(
     dir: &Path,
     scene: &Scene,
@@ -261,30 +265,23 @@ pub fn write_history(
                 }),
         );
     }
-    create_dir(dir)?;
-    let mut written = Vec::new();
-    let file = dir.join("result.json");
-    write_json(&file, &result)?;
-    written.push(file);
+    let mut out = Staging::new(dir)?;
+    out.write("result.json", json_text(&result).as_bytes())?;
     if let Some(fields) = initial {
-        let file = dir.join("fields.csv");
-        write_fields_csv(&file, fields)?;
-        written.push(file);
+        out.write("fields.csv", fields_csv(fields).as_bytes())?;
     }
-    let file = dir.join("history.csv");
-    write_history_csv(&file, h)?;
-    written.push(file);
+    out.write("history.csv", history_csv(h).as_bytes())?;
     for (name, _, eq) in &snapshots {
-        let file = dir.join(format!("fields_t{name}.csv"));
-        write_fields_csv(&file, &eq.fields)?;
-        written.push(file);
+        let file = format!("fields_t{name}.csv");
+        out.write(&file, fields_csv(&eq.fields).as_bytes())?;
     }
     if let Some(state) = h.instability.as_ref().and_then(|i| i.state.as_ref()) {
-        let file = dir.join("fields_instability.csv");
-        write_fields_csv(&file, &state.fields)?;
-        written.push(file);
+        out.write(
+            "fields_instability.csv",
+            fields_csv(&state.fields).as_bytes(),
+        )?;
     }
-    Ok(written)
+    out.commit()
 }
 
 /// The `<time>` of `fields_t<time>.csv`: the requested output time nearest to the snapshot's
@@ -324,7 +321,7 @@ fn snapshot_json(time: f64, eq: &Equilibrium) -> Value {
 /// `history.csv`: one row per accepted step with the columns of [`History::columns`] (an
 /// empty cell where the method computes no value), then the wrinkled intervals as `R0:R1`
 /// joined by `;` (empty when there are none).
-fn write_history_csv(file: &Path, h: &History) -> Result<(), IoError> {
+fn history_csv(h: &History) -> String {
     let columns = h.columns();
     let mut header: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
     header.push(WRINKLED_NAME);
@@ -341,11 +338,11 @@ fn write_history_csv(file: &Path, h: &History) -> Result<(), IoError> {
         row.push(intervals.join(";"));
         row
     });
-    write_rows(file, &header, rows)
+    rows_text(&header, rows)
 }
 
 /// Writes `dir/curve.json` (title, units, limit point, columns) and `dir/curve.csv`,
-/// creating `dir` if needed.
+/// creating `dir` if needed; on an error `dir` is left as it was.
 pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoError> {
     let p = &curve.points;
     let columns: Vec<(String, Vec<f64>)> = vec![
@@ -375,9 +372,10 @@ pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoErr
         "limit": limit_json(&curve.limit),
         "points": columns_json(&borrowed),
     });
-    create_dir(dir)?;
-    write_json(&dir.join("curve.json"), &doc)?;
-    write_csv(&dir.join("curve.csv"), &borrowed)
+    let mut out = Staging::new(dir)?;
+    out.write("curve.json", json_text(&doc).as_bytes())?;
+    out.write("curve.csv", csv_text(&borrowed).as_bytes())?;
+    out.commit().map(|_| ())
 }
 
 fn limit_json(l: &LimitPoint) -> Value {
@@ -402,8 +400,8 @@ fn columns_json(columns: &[(String, &[f64])]) -> Value {
     Value::Object(map)
 }
 
-fn write_fields_csv(file: &Path, f: &Fields) -> Result<(), IoError> {
-    write_csv(file, &f.columns())
+fn fields_csv(f: &Fields) -> String {
+    csv_text(&f.columns())
 }
 
 /// A number as CSV text: plain decimal where that is short, exponent form otherwise; both
@@ -419,51 +417,84 @@ fn csv_number(x: f64) -> String {
     }
 }
 
-fn create_dir(dir: &Path) -> Result<(), IoError> {
-    fs::create_dir_all(dir).map_err(|source| IoError::Write {
-        file: dir.to_path_buf(),
-        source,
-    })
+/// JSON text as in the result files: objects pretty-printed (two spaces of indent, one key
+/// a line), arrays that hold no object on one line (a field, a history column, the
+/// wrinkled intervals), so that a column of numbers is one line. Numbers are written as by
+/// `serde_json` (the shortest text that reads back to the same double); ends with a newline.
+pub fn json_text(value: &Value) -> String {
+    let mut out = String::new();
+    write_value(&mut out, value, 0);
+    out.push('\n');
+    out
 }
 
-fn write_json(file: &Path, value: &Value) -> Result<(), IoError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|e| IoError::Write {
-        file: file.to_path_buf(),
-        source: e.into(),
-    })?;
-    text.push('\n');
-    fs::write(file, text).map_err(|source| write_error(file, source))
+fn write_value(out: &mut String, value: &Value, indent: usize) {
+    let pad = |out: &mut String, n: usize| out.extend(std::iter::repeat_n("  ", n));
+    match value {
+        Value::Object(map) if !map.is_empty() => {
+            out.push('{');
+            for (i, (key, v)) in map.iter().enumerate() {
+                out.push_str(if i == 0 { "\n" } else { ",\n" });
+                pad(out, indent + 1);
+                out.push_str(&Value::String(key.clone()).to_string());
+                out.push_str(": ");
+                write_value(out, v, indent + 1);
+            }
+            out.push('\n');
+            pad(out, indent);
+            out.push('}');
+        }
+        Value::Array(items) if items.iter().any(holds_object) => {
+            out.push('[');
+            for (i, v) in items.iter().enumerate() {
+                out.push_str(if i == 0 { "\n" } else { ",\n" });
+                pad(out, indent + 1);
+                write_value(out, v, indent + 1);
+            }
+            out.push('\n');
+            pad(out, indent);
+            out.push(']');
+        }
+        Value::Array(items) => {
+            out.push('[');
+            for (i, v) in items.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                write_value(out, v, indent);
+            }
+            out.push(']');
+        }
+        // Scalars and the empty object, compact.
+        other => out.push_str(&other.to_string()),
+    }
 }
 
-fn write_csv(file: &Path, columns: &[(String, &[f64])]) -> Result<(), IoError> {
+/// True for an object, or an array with an object in it (which is pretty-printed).
+fn holds_object(value: &Value) -> bool {
+    match value {
+        Value::Object(map) => !map.is_empty(),
+        Value::Array(items) => items.iter().any(holds_object),
+        _ => false,
+    }
+}
+
+fn csv_text(columns: &[(String, &[f64])]) -> String {
     let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
     let rows = columns.iter().map(|(_, v)| v.len()).min().unwrap_or(0);
     let rows = (0..rows).map(|i| columns.iter().map(|(_, v)| csv_number(v[i])).collect());
-    write_rows(file, &names, rows)
+    rows_text(&names, rows)
 }
 
 /// A header line and one line per row, the cells joined by commas (none holds a comma).
-fn write_rows(
-    file: &Path,
-    header: &[&str],
-    rows: impl Iterator<Item = Vec<String>>,
-) -> Result<(), IoError> {
+fn rows_text(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> String {
     let mut text = header.join(",");
     text.push('\n');
     for row in rows {
         text.push_str(&row.join(","));
         text.push('\n');
     }
-    let mut out = fs::File::create(file).map_err(|source| write_error(file, source))?;
-    out.write_all(text.as_bytes())
-        .map_err(|source| write_error(file, source))
-}
-
-fn write_error(file: &Path, source: std::io::Error) -> IoError {
-    IoError::Write {
-        file: PathBuf::from(file),
-        source,
-    }
+    text
 }
 
 #[cfg(test)]
@@ -494,6 +525,36 @@ mod tests {
         assert_eq!(csv_number(-1.25e-7), "-1.25e-7");
         assert_eq!(csv_number(f64::NAN), "nan");
         assert!(csv_number(f64::NAN).parse::<f64>().unwrap().is_nan());
+    }
+
+    #[test]
+    fn json_text_keeps_arrays_of_numbers_on_one_line() {
+        let v = json!({
+            "a": [1.0, -0.0, 1.0 / 3.0],
+            "b": {"c": [[0.1, 0.2]], "d": null, "e": {}},
+            "f": [{"g": [1, 2]}, []],
+            "h": "x\"y",
+        });
+        let text = json_text(&v);
+        let want = r#"{
+  "a": [1.0, -0.0, 0.3333333333333333],
+  "b": {
+    "c": [[0.1, 0.2]],
+    "d": null,
+    "e": {}
+  },
+  "f": [
+    {
+      "g": [1, 2]
+    },
+    []
+  ],
+  "h": "x\"y"
+}
+"#;
+        assert_eq!(text, want);
+        let back: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, v);
     }
 
     #[test]

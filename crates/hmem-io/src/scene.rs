@@ -197,7 +197,21 @@ fn default_output_points() -> usize {
 }
 
 /// Parses a scene from JSON text. Syntax, type and unknown-key errors carry the JSON path.
+/// A UTF-8 byte order mark at the start is skipped; JSON that is not an object (an array, a
+/// number, ...) is refused as such.
 pub fn parse_scene(text: &str) -> Result<Scene, IoError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if !text.trim_start().starts_with('{') {
+        // JSON of another kind is named; anything else is a syntax error at top level.
+        let message = match serde_json::from_str::<serde_json::Value>(text) {
+            Ok(value) => format!(
+                "a scene is a JSON object (docs/scene.md), got {}",
+                json_kind(&value)
+            ),
+            Err(e) => e.to_string(),
+        };
+        return Err(IoError::scene("", message));
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let scene: Scene = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = json_path(e.path());
@@ -206,6 +220,19 @@ pub fn parse_scene(text: &str) -> Result<Scene, IoError> {
     // Trailing text after the object is a syntax error too.
     de.end().map_err(|e| IoError::scene("", e.to_string()))?;
     Ok(scene)
+}
+
+/// What a JSON value is, for messages: `an array`, `a number`, ...
+fn json_kind(value: &serde_json::Value) -> &'static str {
+    use serde_json::Value;
+    match value {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
 }
 
 /// `material.maxwell[0].fraction`, leaving out the segments serde_path_to_error could not
@@ -228,12 +255,28 @@ fn json_path(path: &serde_path_to_error::Path) -> String {
     out
 }
 
+/// The name standard input goes by in messages (`hmem run -`).
+pub const STDIN_NAME: &str = "<stdin>";
+
 /// Reads and parses a scene file; its errors name the file.
 pub fn load_scene(file: impl AsRef<Path>) -> Result<Scene, IoError> {
     let file = file.as_ref();
-    let text = std::fs::read_to_string(file).map_err(|source| IoError::Read {
+    let text = std::fs::read_to_string(file).map_err(|error| IoError::Read {
         file: file.to_path_buf(),
-        source,
+        error,
     })?;
     parse_scene(&text).map_err(|e| e.in_file(file))
+}
+
+/// Reads and parses a scene from `reader` (standard input, say); its errors name it `name`
+/// (e.g. [`STDIN_NAME`]).
+pub fn read_scene(mut reader: impl std::io::Read, name: &Path) -> Result<Scene, IoError> {
+    let mut text = String::new();
+    reader
+        .read_to_string(&mut text)
+        .map_err(|error| IoError::Read {
+            file: name.to_path_buf(),
+            error,
+        })?;
+    parse_scene(&text).map_err(|e| e.in_file(name))
 }

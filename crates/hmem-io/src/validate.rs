@@ -140,6 +140,22 @@ fn loading(path: &str, load: &Loading, has_time: bool) -> Result<Program, IoErro
         .map_err(|e| at_path(e, Some((path, true))))
 }
 
+/// A number quoted in a message: rounded to 12 significant digits and written plain where
+/// that is short (0 and 1e-4 ≤ |x| < 1e12), in exponent form otherwise (`1e308`, not 309
+/// digits; `2.5e-7`).
+pub(crate) fn number(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+    let a = rounded.abs();
+    if a == 0.0 || (1e-4..1e12).contains(&a) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
 /// JSON has no NaN or infinity, but a number too large for f64 may still arrive as one.
 fn finite(path: &str, value: f64) -> Result<f64, IoError> {
     if value.is_finite() {
@@ -147,7 +163,7 @@ fn finite(path: &str, value: f64) -> Result<f64, IoError> {
     } else {
         Err(IoError::scene(
             path,
-            format!("must be a finite number, got {value}"),
+            format!("must be a finite number, got {}", number(value)),
         ))
     }
 }
@@ -196,15 +212,18 @@ fn material(spec: Option<&MaterialSpec>) -> Result<Material, IoError> {
     Material::with_branches(branches).map_err(|e| match e {
         PhysicsError::Fraction { index, value } => IoError::scene(
             format!("material.maxwell[{index}].fraction"),
-            format!("fraction must be in [0, 1], got {value}"),
+            format!("fraction must be in [0, 1], got {}", number(value)),
         ),
         PhysicsError::FractionSum { sum } => IoError::scene(
             "material.maxwell",
-            format!("fractions sum to {sum}, more than 1 (the spring would have negative modulus)"),
+            format!(
+                "fractions sum to {}, more than 1 (the spring would have negative modulus)",
+                number(sum)
+            ),
         ),
         PhysicsError::RelaxationTime { index, value } => IoError::scene(
             format!("material.maxwell[{index}].relaxation_time"),
-            format!("relaxation time must be positive, got {value}"),
+            format!("relaxation time must be positive, got {}", number(value)),
         ),
     })
 }
@@ -343,10 +362,11 @@ fn convex(
     Err(IoError::scene(
         path,
         format!(
-            "qu2024 coupling κ = {:.4} must be at least {floor} ({why}): below it the energy \
+            "qu2024 coupling κ = {} must be at least {} ({why}): below it the energy \
              (κ/2)λ3² removes the thickness stiffness and is not convex in λ1, and the \
              membrane has no well-defined equilibrium",
-            couplings[i]
+            number(couplings[i]),
+            number(floor)
         ),
     ))
 }
@@ -358,7 +378,7 @@ fn positive(path: &str, what: &str, value: f64) -> Result<f64, IoError> {
     } else {
         Err(IoError::scene(
             path,
-            format!("{what} must be positive, got {value}"),
+            format!("{what} must be positive, got {}", number(value)),
         ))
     }
 }

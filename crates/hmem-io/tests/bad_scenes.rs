@@ -592,7 +592,7 @@ fn a_qu2024_coupling_that_makes_the_energy_non_convex_is_refused() {
     assert_error(
         &creep.replace("COUPLING", "[[0, 0], [5, -0.4], [6, -0.7]]"),
         "magnet.coupling[2][1]",
-        "κ = -0.7000",
+        "κ = -0.7 must be",
     );
     assert!(
         parse_scene(&creep.replace("COUPLING", "-0.45"))
@@ -611,5 +611,104 @@ fn a_qu2024_coupling_that_makes_the_energy_non_convex_is_refused() {
         parse_scene(r#"{"pressure": 0.5, "magnet": {"model": "zhao2019", "coupling": -1.2}}"#)
             .and_then(|s| s.to_problem())
             .is_ok()
+    );
+}
+
+#[test]
+fn json_that_is_not_an_object_is_named() {
+    for (text, kind) in [
+        ("[1, 2]", "an array"),
+        ("  [{\"pressure\": 0.6}]", "an array"),
+        ("0.6", "a number"),
+        ("\"scene\"", "a string"),
+        ("true", "a boolean"),
+        ("null", "null"),
+    ] {
+        assert_error(
+            text,
+            "",
+            &format!("a scene is a JSON object (docs/scene.md), got {kind}"),
+        );
+    }
+    // Broken JSON still gets the syntax error.
+    assert_error("[1, ", "", "EOF while parsing");
+}
+
+#[test]
+fn a_byte_order_mark_is_accepted() {
+    let scene = parse_scene("\u{feff}{\"pressure\": 0.6}").unwrap();
+    assert_eq!(scene.pressure, Some(hmem_io::Loading::Constant(0.6)));
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bom.json");
+    std::fs::write(&file, b"\xef\xbb\xbf{\"pole_stretch\": 1.2}\n").unwrap();
+    let p = hmem_io::load_scene(&file).unwrap().to_problem().unwrap();
+    assert_eq!(p.control, Control::PoleStretch(1.2));
+}
+
+#[test]
+fn numbers_in_messages_are_short() {
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 1e308, "relaxation_time": 1}]}}"#,
+        "material.maxwell[0].fraction",
+        "fraction must be in [0, 1], got 1e308",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": -1.5e-300}]}}"#,
+        "material.maxwell[0].relaxation_time",
+        "relaxation time must be positive, got -1.5e-300",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [
+            {"fraction": 0.7, "relaxation_time": 1}, {"fraction": 0.4, "relaxation_time": 2}]}}"#,
+        "material.maxwell",
+        // 0.7 + 0.4 is 1.0999999999999999 in binary.
+        "fractions sum to 1.1, more than 1",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "material": {"shear_modulus": -123456789012345678}}"#,
+        "material.shear_modulus",
+        "shear modulus must be positive, got -1.23456789012e17",
+    );
+    assert_error(
+        r#"{"pressure": 0.5, "magnet": {"model": "qu2024", "coupling": -1e200}}"#,
+        "magnet.coupling",
+        "κ = -1e200 must be at least -1",
+    );
+    let e = error(
+        r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": -1e300, "relaxation_time": 1}]}}"#,
+    );
+    assert!(e.to_string().len() < 120, "{e}");
+}
+
+#[test]
+fn os_errors_are_in_the_message_once_and_not_a_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = hmem_io::load_scene(dir.path().join("missing.json")).unwrap_err();
+    let shown = e.to_string();
+    assert!(
+        shown.contains("missing.json: cannot read the scene: "),
+        "{shown}"
+    );
+    assert_eq!(shown.matches("os error").count(), 1, "{shown}");
+    // A chain printer (anyhow's `{:#}`) would repeat a source.
+    assert!(std::error::Error::source(&e).is_none());
+}
+
+#[test]
+fn a_scene_from_a_reader_is_named_as_given() {
+    let name = std::path::Path::new(hmem_io::STDIN_NAME);
+    let scene = hmem_io::read_scene(&br#"{"pressure": 0.6}"#[..], name).unwrap();
+    assert_eq!(scene.pressure, Some(hmem_io::Loading::Constant(0.6)));
+    let e = hmem_io::read_scene(&br#"{"pressure": 0.6, "colour": 1}"#[..], name).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("<stdin>: at `colour`: unknown field"),
+        "{e}"
+    );
+    let e = hmem_io::read_scene(&b"\xff{}"[..], name).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("<stdin>: cannot read the scene: "),
+        "{e}"
     );
 }
