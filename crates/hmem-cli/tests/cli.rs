@@ -892,3 +892,35 @@ fn a_history_that_leaves_the_tensile_domain_exits_2() {
         assert_eq!(entries(dir.path()), ["stall.json"], "nothing written");
     }
 }
+
+/// Sets the permission bits of `path` (Unix).
+#[cfg(unix)]
+fn chmod(path: &Path, mode: u32) {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode)).unwrap();
+}
+
+#[cfg(unix)]
+#[test]
+fn a_read_only_output_directory_is_left_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("res");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("result.json"), "an earlier result").unwrap();
+    chmod(&out, 0o555);
+    chmod(dir.path(), 0o555);
+    // A privileged user (root) writes anyway: there is nothing to test then.
+    let privileged = std::fs::write(out.join("probe"), "").is_ok();
+    if !privileged {
+        let before = snapshot(&out);
+        let o = hmem(&["run", &fixture("hyper_p06"), "--out", "res"], dir.path());
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("res: cannot write: "), "{err}");
+        assert_eq!(err.matches("Permission denied").count(), 1, "{err}");
+        assert_eq!(snapshot(&out), before);
+        assert_eq!(entries(dir.path()), ["res"]);
+    }
+    chmod(dir.path(), 0o755);
+    chmod(&out, 0o755);
+}

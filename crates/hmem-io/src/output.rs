@@ -76,31 +76,15 @@ impl Staging {
             committed: false,
         };
         fs::create_dir_all(&parent).map_err(fail)?;
-        let pid = std::process::id();
-        for attempt in 0.. {
-            let name = match attempt {
-                0 => format!(".{stem}.tmp-{pid}"),
-                n => format!(".{stem}.tmp-{pid}-{n}"),
-            };
-            let tmp = parent.join(name);
-            match fs::create_dir(&tmp) {
-                Ok(()) => {
-                    staging.tmp = tmp;
-                    return Ok(staging);
-                }
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => {}
-                Err(e) => {
-                    return Err(fail(io::Error::new(
-                        e.kind(),
-                        format!(
-                            "cannot create the temporary directory {}: {e}",
-                            tmp.display()
-                        ),
-                    )));
-                }
-            }
-        }
-        unreachable!("the loop returns")
+        staging.tmp = match temporary_dir(&parent, &stem) {
+            Ok(tmp) => tmp,
+            // An existing directory whose parent cannot be written to (`--out .` in a
+            // read-only parent, say) holds its temporary directory itself: still one file
+            // system, and its name is none of the result files'.
+            Err(_) if exists => temporary_dir(&staging.target, "hmem").map_err(fail)?,
+            Err(e) => return Err(fail(e)),
+        };
+        Ok(staging)
     }
 
     /// Writes the file `name` (to the temporary directory); its errors name `DIR/name`.
@@ -197,6 +181,32 @@ impl Staging {
             }
         }
         Ok(())
+    }
+}
+
+/// Creates `parent/.<stem>.tmp-<pid>` (with a counter if that exists) and returns it.
+fn temporary_dir(parent: &Path, stem: &str) -> io::Result<PathBuf> {
+    let pid = std::process::id();
+    let mut attempt = 0;
+    loop {
+        let name = match attempt {
+            0 => format!(".{stem}.tmp-{pid}"),
+            n => format!(".{stem}.tmp-{pid}-{n}"),
+        };
+        let tmp = parent.join(name);
+        match fs::create_dir(&tmp) {
+            Ok(()) => return Ok(tmp),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
+            Err(e) => {
+                return Err(io::Error::new(
+                    e.kind(),
+                    format!(
+                        "cannot create the temporary directory {}: {e}",
+                        tmp.display()
+                    ),
+                ));
+            }
+        }
     }
 }
 
