@@ -43,8 +43,9 @@ enum Command {
     Run {
         /// A scene file (docs/scene.md); `-` for standard input.
         scene: PathBuf,
-        /// Output directory [default: out/<scene file stem>, out/stdin for `-`]. Files of the
-        /// same names are replaced, others left alone; on an error nothing in it changes.
+        /// Output directory [default: out/<scene file stem>, or out/stdin for standard
+        /// input]. Files of the same names are replaced, others left alone; on an error
+        /// nothing in it changes.
         #[arg(long, value_name = "DIR", conflicts_with = "summary")]
         out: Option<PathBuf>,
         /// Print the summary as one JSON object on stdout and write no files.
@@ -56,8 +57,9 @@ enum Command {
     Curve {
         /// A scene file (docs/scene.md); `-` for standard input.
         scene: PathBuf,
-        /// Output directory [default: out/<scene file stem>, out/stdin for `-`]. Files of the
-        /// same names are replaced, others left alone; on an error nothing in it changes.
+        /// Output directory [default: out/<scene file stem>, or out/stdin for standard
+        /// input]. Files of the same names are replaced, others left alone; on an error
+        /// nothing in it changes.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Number of points, the flat state included.
@@ -329,6 +331,10 @@ fn exit_status(e: &anyhow::Error) -> u8 {
         return if caused_by_input(s) { 2 } else { 1 };
     }
     if let Some(f) = e.downcast_ref::<hmem_figures::FigureError>() {
+        // A solver error decides by its kind, as for `run` and `curve`.
+        if let hmem_figures::FigureError::Solver { error, .. } = f {
+            return if caused_by_input(error) { 2 } else { 1 };
+        }
         return if f.is_input_error() { 2 } else { 1 };
     }
     1
@@ -386,6 +392,21 @@ mod tests {
         };
         assert_eq!(status(read), 2, "the scene file cannot be read");
         assert_eq!(status(UsageError("bad --out".into())), 2);
+        let figure = |error| hmem_figures::FigureError::Solver {
+            figure: "fig08".into(),
+            scene: "fig08.json".into(),
+            curve: "P = 1".into(),
+            error,
+        };
+        let no_convergence = SolverError::NoConvergence {
+            what: "the pole stretch",
+            evaluations: 100,
+        };
+        assert_eq!(status(figure(no_convergence)), 1);
+        let no_limit = SolverError::NoLimitPoint {
+            max_pole_stretch: 5.0,
+        };
+        assert_eq!(status(figure(no_limit)), 2);
         assert_eq!(exit_status(&anyhow::anyhow!("something else")), 1);
     }
 }

@@ -80,7 +80,7 @@ impl IoError {
     }
 }
 
-/// `scene.json: at `a.b[0]`: message`, leaving out what is not known.
+/// scene.json: at `a.b[0]`: message, leaving out what is not known.
 struct Located<'a> {
     file: Option<&'a Path>,
     path: &'a str,
