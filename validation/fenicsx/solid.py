@@ -44,7 +44,7 @@ _counter = [0]
 
 class ThinSolid:
     def __init__(self, H, nR=160, nZ=4, rim_grading=0.1, z_grading=False, k=1.0, magnet=None,
-                 coupling=0.0):
+                 coupling=0.0, branches=()):
         t0 = time.perf_counter()
         _counter[0] += 1
         self.H, self.k = H, k
@@ -74,7 +74,38 @@ class ThinSolid:
         lt = r / Rr
         I1 = rR**2 + rZ**2 + zR**2 + zZ**2 + lt**2
         J = (rR * zZ - rZ * zR) * lt
-        Wd = 0.5 * (I1 - 3) - p * (J - 1)
+        self.branches = [(float(f), float(tau)) for f, tau in branches]
+        md = {"quadrature_degree": 6}
+        if not self.branches:
+            Wd = 0.5 * (I1 - 3) - p * (J - 1)
+        else:
+            # Maxwell branches: Cv (viscous right Cauchy-Green tensor, axisymmetric: RR, ZZ,
+            # Theta-Theta, RZ) at the quadrature points; branch energy gb/2 (tr(C Cv^-1) - 3),
+            # law dCv/dt = (C - tr(C Cv^-1)/3 Cv)/tau (integrated by RK4 in `creep`)
+            md = {"quadrature_degree": 6, "quadrature_scheme": "default"}
+            self.Q = fem.functionspace(msh, basix.ufl.quadrature_element(
+                "triangle", value_shape=(), scheme="default", degree=6))
+            CRR = rR**2 + zR**2
+            CZZ = rZ**2 + zZ**2
+            CRZ = rR * rZ + zR * zZ
+            CTT = lt**2
+            ga = 1.0 - sum(f for f, _ in self.branches)
+            Wd = ga / 2 * (I1 - 3) - p * (J - 1)
+            self.cv = []
+            for f, _ in self.branches:
+                cv = [fem.Function(self.Q) for _ in range(4)]   # RR, ZZ, TT, RZ
+                for q, v in zip(cv, (1.0, 1.0, 1.0, 0.0)):
+                    q.x.array[:] = v
+                a_, b_, d_, c_ = cv
+                tr_ = (CRR * b_ - 2 * CRZ * c_ + CZZ * a_) / (a_ * b_ - c_**2) + CTT / d_
+                Wd += f / 2 * (tr_ - 3)
+                self.cv.append(cv)
+            from basix import make_quadrature, CellType
+            pts, _ = make_quadrature(CellType.triangle, 6)
+            self.nq = pts.shape[0]
+            self.C_expr = fem.Expression(ufl.as_vector([CRR, CZZ, CTT, CRZ]), pts,
+                                         jit_options=jit_options())
+            self.qdofs = self.Q.dofmap.list[np.arange(self.ncells, dtype=np.int32)]
         c = float(coupling)
         if magnet == "qu2024":
             Wd += 0.5 * c * (rZ**2 + zZ**2)
@@ -88,7 +119,6 @@ class ThinSolid:
         fdim = 1
         bottom = dmesh.locate_entities_boundary(msh, fdim, lambda x: np.isclose(x[1], 0.0))
         ft = dmesh.meshtags(msh, fdim, np.sort(bottom), np.full(len(bottom), 1, dtype=np.int32))
-        md = {"quadrature_degree": 6}
         dx = ufl.Measure("dx", domain=msh, metadata=md)
         ds = ufl.Measure("ds", domain=msh, subdomain_data=ft, metadata=md)
         Pi = Wd * Rr * dx + 0.5 * self.Ps * r**2 * zR * ds(1)
@@ -172,10 +202,73 @@ class ThinSolid:
     def mid_pole_height(self):
         return float(self.w.x.array[self.dof_pole_mid])
 
+    def _C_q(self):
+        cells = np.arange(self.ncells, dtype=np.int32)
+        a = self.C_expr.eval(self.msh, cells).reshape(self.ncells, self.nq, 4)
+        out = np.empty((4, self.Q.dofmap.index_map.size_local))
+        for j in range(4):
+            out[j, self.qdofs.ravel()] = a[:, :, j].ravel()
+        return out
 
-def membrane_guess(P, ne=64, degree=4, magnet=None, coupling=0.0, k=1.0):
+    def _rates(self):
+        C = self._C_q()
+        out = []
+        for (f, tau), cv in zip(self.branches, self.cv):
+            a, b, d, c = (q.x.array for q in cv)
+            I1e = (C[0] * b - 2 * C[3] * c + C[1] * a) / (a * b - c * c) + C[2] / d
+            out.append(np.array([(C[j] - I1e / 3 * q.x.array) / tau
+                                 for j, q in enumerate(cv)]))
+        return out
+
+    def _set_cv(self, xs):
+        for cv, x in zip(self.cv, xs):
+            for q, v in zip(cv, x):
+                q.x.array[:] = v
+
+    def creep(self, P, t_end, dt, max_halvings=6):
+        """Classic RK4 in t on Cv at constant P (equilibrium solve at every stage); the
+        state at t = 0 (Cv = I) must have been solved.  A step whose stage solve fails is
+        redone as two half steps (recursively, up to max_halvings); self.halved counts them."""
+        n = int(round(t_end / dt))
+        self.halved = 0
+
+        def rate(x):
+            self._set_cv(x)
+            self.solve(P)
+            return self._rates()
+
+        def axpy(a, x, k):
+            return [xx + a * kk for xx, kk in zip(x, k)]
+
+        def step(xs, h, level):
+            w0 = self.w.x.array.copy()
+            try:
+                self._set_cv(xs)
+                k1 = self._rates()
+                k2 = rate(axpy(h / 2, xs, k1))
+                k3 = rate(axpy(h / 2, xs, k2))
+                k4 = rate(axpy(h, xs, k3))
+                xn = [x + h / 6 * (a + 2 * b + 2 * c + d)
+                      for x, a, b, c, d in zip(xs, k1, k2, k3, k4)]
+                self._set_cv(xn)
+                self.solve(P)
+                return xn
+            except SolveError:
+                if level >= max_halvings:
+                    raise
+                self.w.x.array[:] = w0
+                self.halved += 1
+                return step(step(xs, h / 2, level + 1), h / 2, level + 1)
+
+        xs = [np.array([q.x.array.copy() for q in cv]) for cv in self.cv]
+        for _ in range(n):
+            xs = step(xs, dt, 0)
+        return self.mid_pole_height()
+
+
+def membrane_guess(P, ne=64, degree=4, magnet=None, coupling=0.0, k=1.0, fibre="normal"):
     import membrane as M
-    m = M.Membrane(ne, degree=degree, magnet=magnet, coupling=coupling, k=k)
+    m = M.Membrane(ne, degree=degree, magnet=magnet, coupling=coupling, k=k, fibre=fibre)
     h = m.equilibrium(P)
     Xu = m.Xz
     order = np.argsort(Xu)
@@ -188,17 +281,38 @@ def membrane_guess(P, ne=64, degree=4, magnet=None, coupling=0.0, k=1.0):
     return h, R, r, z, p
 
 
+def membrane_creep(P, t, dt, branches, ne=64, degree=4, magnet=None, coupling=0.0, k=1.0,
+                   fibre="normal"):
+    import membrane as M
+    m = M.Membrane(ne, degree=degree, magnet=magnet, coupling=coupling, k=k, fibre=fibre,
+                   branches=branches)
+    return m.creep(P, [t], dt)[t][0]
+
+
+def _ratios(d):
+    return [d[i] / d[i + 1] if d[i] is not None and d[i + 1] is not None else None
+            for i in range(len(d) - 1)]
+
+
 def run_thin_solid(cfg, scenes_dir, disc, out_dir):
     import run as _run
     t0 = time.perf_counter()
     res = {"description": "thin axisymmetric incompressible neo-Hookean solid (Taylor-Hood "
                           "P2-P1, 3D magnetic energies) vs membrane, k = 1; mid-surface pole "
                           "height u_z(0, H/2) against the membrane pole height z(0); "
-                          "difference = solid - membrane",
+                          "difference = solid - membrane. membrane_pole_height is the scene's "
+                          "membrane model (zhao2019/yan2023: magnet.fibre, default free); "
+                          "*_normal: the normal-fibre forms (the non-converging reference); "
+                          "creep: one Maxwell branch added to the scene (3D law "
+                          "dCv/dt = (C - tr(C Cv^-1)/3 Cv)/tau in the solid), solid and "
+                          "membrane both by RK4 with the same dt (difference), and the "
+                          "membrane at a fine dt for reference",
            "thicknesses": cfg["thicknesses"], "cases": {}}
     nR_list = cfg.get("nR", [120, 240])
     nZ_list = cfg.get("nZ", [2, 4])
     grading = cfg.get("rim_grading", 0.1)
+    ccfg = cfg.get("creep")
+    ne_m, deg_m = disc["levels"]["static"][-1]["mesh"], disc["degree"]
     comp = 0.0
     summary = {}
     for scene in cfg["scenes"]:
@@ -206,24 +320,27 @@ def run_thin_solid(cfg, scenes_dir, disc, out_dir):
         P = sc["P"]
         if sc["branches"]:
             raise ValueError("thin solid reference scenes must be hyperelastic")
-        hm, Rm, rm, zm, pm = membrane_guess(P, ne=disc["levels"]["static"][-1]["mesh"],
-                                            degree=disc["degree"], magnet=sc["magnet"],
-                                            coupling=sc["coupling"], k=sc["k"])
+        mkw = dict(magnet=sc["magnet"], coupling=sc["coupling"], k=sc["k"])
+        hm, Rm, rm, zm, pm = membrane_guess(P, ne=ne_m, degree=deg_m, fibre=sc["fibre"], **mkw)
         entry = {"scene": scene, "pressure": P, "prestretch": sc["k"], "magnet": sc["magnet"],
                  "coupling": sc["coupling"], "membrane_pole_height": hm, "solid": []}
-        hx = None
-        if sc["magnet"] in ("zhao2019", "yan2023"):
-            # diagnostic membrane with the transverse-shear relaxation of the 3D energy
-            hx = membrane_guess(P, ne=disc["levels"]["static"][-1]["mesh"],
-                                degree=disc["degree"], magnet=sc["magnet"] + "_shear_relaxed",
-                                coupling=sc["coupling"], k=sc["k"])[0]
+        shear = sc["magnet"] in ("zhao2019", "yan2023")
+        if sc["magnet"] is not None:
+            entry["fibre"] = sc["fibre"]
+        hx = hn = None
+        if shear:
+            # diagnostic membrane with the closed-form transverse-shear relaxation
+            hx = membrane_guess(P, ne=ne_m, degree=deg_m, fibre="normal",
+                                **{**mkw, "magnet": sc["magnet"] + "_shear_relaxed"})[0]
             entry["membrane_pole_height_shear_relaxed"] = hx
-        diffs, diffs_x = [], []
+            hn = membrane_guess(P, ne=ne_m, degree=deg_m, fibre="normal", **mkw)[0] \
+                if sc["fibre"] != "normal" else hm
+            entry["membrane_pole_height_normal"] = hn
+        diffs, diffs_x, diffs_n = [], [], []
         for H in cfg["thicknesses"]:
             vals = []
             for nR, nZ in zip(nR_list, nZ_list):
-                s = ThinSolid(H, nR=nR, nZ=nZ, rim_grading=grading, magnet=sc["magnet"],
-                              coupling=sc["coupling"], k=sc["k"])
+                s = ThinSolid(H, nR=nR, nZ=nZ, rim_grading=grading, **mkw)
                 comp += s.compile_seconds
                 s.set_guess(Rm, rm, zm, pm)
                 ts = time.perf_counter()
@@ -244,16 +361,28 @@ def run_thin_solid(cfg, scenes_dir, disc, out_dir):
             if hx is not None:
                 diffs_x.append(hs - hx)
                 entry["solid"][-1]["difference_to_shear_relaxed"] = hs - hx
-        ratios = [diffs[i] / diffs[i + 1] for i in range(len(diffs) - 1)]
-        entry["difference_ratios"] = ratios
-        if hx is not None:
-            entry["difference_to_shear_relaxed_ratios"] = [
-                diffs_x[i] / diffs_x[i + 1] for i in range(len(diffs_x) - 1)]
-        res["cases"][scene] = entry
+                diffs_n.append(hs - hn)
+                entry["solid"][-1]["difference_to_normal"] = hs - hn
+        entry["difference_ratios"] = ratios = _ratios(diffs)
         summary[scene] = {"differences": diffs, "ratios": ratios}
         if hx is not None:
+            entry["difference_to_shear_relaxed_ratios"] = _ratios(diffs_x)
+            entry["difference_to_normal_ratios"] = _ratios(diffs_n)
             summary[scene]["differences_to_shear_relaxed"] = diffs_x
             summary[scene]["ratios_shear_relaxed"] = entry["difference_to_shear_relaxed_ratios"]
+            summary[scene]["differences_to_normal"] = diffs_n
+            summary[scene]["ratios_normal"] = entry["difference_to_normal_ratios"]
+        if ccfg is not None and scene in ccfg["scenes"]:
+            entry["creep"] = _thin_creep(ccfg, sc, P, mkw, ne_m, deg_m, grading,
+                                         (Rm, rm, zm, pm), shear, cfg["thicknesses"])
+            comp += entry["creep"].pop("_compile")
+            summary[scene]["creep"] = {
+                k: entry["creep"][k] for k in ("time", "differences", "ratios",
+                                               "differences_to_normal", "ratios_normal")
+                if k in entry["creep"]}
+        res["cases"][scene] = entry
+        print(f"  thin solid {scene}: {json.dumps(summary[scene])} "
+              f"[{time.perf_counter() - t0:.0f} s]", flush=True)
     res["summary"] = summary
     total = time.perf_counter() - t0
     res["solve_seconds"] = round(total - comp, 3)
@@ -262,3 +391,64 @@ def run_thin_solid(cfg, scenes_dir, disc, out_dir):
         json.dump(res, f, indent=2)
         f.write("\n")
     return res
+
+
+def _thin_creep(ccfg, sc, P, mkw, ne_m, deg_m, grading, guess, shear, thicknesses):
+    """Solid vs membrane at time ccfg['time'] with the branches ccfg['branches']."""
+    br = [tuple(b) for b in ccfg["branches"]]
+    T, dt, dt_ref = float(ccfg["time"]), float(ccfg["dt"]), float(ccfg.get("dt_reference", 0.025))
+    out = {"time": T, "branches": [list(b) for b in br], "dt": dt, "dt_reference": dt_ref}
+    hm = membrane_creep(P, T, dt, br, ne=ne_m, degree=deg_m, fibre=sc["fibre"], **mkw)
+    out["membrane_pole_height"] = hm
+    out["membrane_pole_height_dt_reference"] = membrane_creep(
+        P, T, dt_ref, br, ne=ne_m, degree=deg_m, fibre=sc["fibre"], **mkw)
+    hn = None
+    if shear:
+        hn = membrane_creep(P, T, dt, br, ne=ne_m, degree=deg_m, fibre="normal", **mkw)
+        out["membrane_pole_height_normal"] = hn
+    nR_list, nZ_list = ccfg["nR"], ccfg["nZ"]
+    grading = ccfg.get("rim_grading", grading)
+    out["solid"], diffs, diffs_n, comp = [], [], [], 0.0
+    for H in thicknesses:
+        vals, failed = [], None
+        for nR, nZ in zip(nR_list, nZ_list):
+            s = ThinSolid(H, nR=nR, nZ=nZ, rim_grading=grading, branches=br, **mkw)
+            comp += s.compile_seconds
+            s.set_guess(*guess)
+            ts = time.perf_counter()
+            s.solve(P)
+            h0 = s.mid_pole_height()
+            try:
+                hT = s.creep(P, T, dt)
+            except SolveError as e:
+                # recorded, not fatal: the clamp-corner elements (see the README)
+                failed = f"{nR} x {nZ}: {e}"
+                print(f"  thin solid creep H={H}: {failed}", flush=True)
+                break
+            vals.append((hT, h0, time.perf_counter() - ts, s.newton_its, s.halved))
+        if failed is not None:
+            out["solid"].append({"thickness": H, "failed": failed,
+                                 **({"coarse_mid_pole_height": vals[0][0],
+                                     "coarse_difference": vals[0][0] - hm} if vals else {})})
+            diffs.append(None)
+            if hn is not None:
+                diffs_n.append(None)
+            continue
+        hs = vals[-1][0]
+        e = {"thickness": H, "mid_pole_height": hs, "refinement_change": hs - vals[0][0],
+             "mid_pole_height_t0": vals[-1][1],
+             "mesh": {"nR": nR_list[-1], "nZ": nZ_list[-1], "rim_grading": grading},
+             "coarse_mesh": {"nR": nR_list[0], "nZ": nZ_list[0]},
+             "newton_iterations": vals[-1][3], "solve_seconds": round(vals[-1][2], 3),
+             "halved_steps": [v[4] for v in vals],
+             "difference": hs - hm, "difference_over_H": (hs - hm) / H}
+        diffs.append(hs - hm)
+        if hn is not None:
+            e["difference_to_normal"] = hs - hn
+            diffs_n.append(hs - hn)
+        out["solid"].append(e)
+    out["differences"], out["ratios"] = diffs, _ratios(diffs)
+    if hn is not None:
+        out["differences_to_normal"], out["ratios_normal"] = diffs_n, _ratios(diffs_n)
+    out["_compile"] = comp
+    return out

@@ -24,20 +24,28 @@ ts = d / "thin_solid.json"
 if ts.exists():
     doc = json.loads(ts.read_text())
     print()
-    print("| scene | membrane z(0) | H | solid mid-surface z(0) | difference | diff/H | "
-          "refinement change | diff to shear-relaxed membrane |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| scene | t | membrane z(0) | H | solid mid-surface z(0) | difference | diff/H | "
+          "refinement change | diff to normal-fibre membrane |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, e in doc["cases"].items():
-        for s in e["solid"]:
-            x = s.get("difference_to_shear_relaxed")
-            xs = f"{x:.4e}" if x is not None else ""
-            print(f"| {name} | {e['membrane_pole_height']:.10f} | {s['thickness']} | "
-                  f"{s['mid_pole_height']:.10f} | {s['difference']:.4e} | "
-                  f"{s['difference_over_H']:.4f} | {s['refinement_change']:.1e} | {xs} |")
+        blocks = [("0", e)] + ([(f"{e['creep']['time']:g}", e["creep"])] if "creep" in e else [])
+        for t, b in blocks:
+            for s in b["solid"]:
+                if "failed" in s:
+                    print(f"| {name} | {t} | {b['membrane_pole_height']:.10f} | "
+                          f"{s['thickness']} | failed | | | | |")
+                    continue
+                x = s.get("difference_to_normal")
+                xs = f"{x:.4e}" if x is not None else ""
+                print(f"| {name} | {t} | {b['membrane_pole_height']:.10f} | {s['thickness']} | "
+                      f"{s['mid_pole_height']:.10f} | {s['difference']:.4e} | "
+                      f"{s['difference_over_H']:.4f} | {s['refinement_change']:.1e} | {xs} |")
     print()
-    print("| scene | ratios diff(H)/diff(H/2) | ratios (shear-relaxed membrane) |")
-    print("|---|---|---|")
+    print("| scene | ratios t = 0 | ratios t = 0, normal fibre | ratios creep | "
+          "ratios creep, normal fibre |")
+    print("|---|---|---|---|---|")
+    f4 = lambda v: ", ".join("-" if x is None else f"{x:.4f}" for x in v)  # noqa: E731
     for name, e in doc["summary"].items():
-        r = ", ".join(f"{v:.4f}" for v in e["ratios"])
-        rx = ", ".join(f"{v:.4f}" for v in e.get("ratios_shear_relaxed", []))
-        print(f"| {name} | {r} | {rx} |")
+        c = e.get("creep", {})
+        print(f"| {name} | {f4(e['ratios'])} | {f4(e.get('ratios_normal', []))} | "
+              f"{f4(c.get('ratios', []))} | {f4(c.get('ratios_normal', []))} |")
