@@ -25,6 +25,16 @@ fn elastic_squares(s: &Stretch, xi1: f64, xi2: f64) -> [f64; 3] {
     ]
 }
 
+/// With the fibre shear γ and the dashpot shear `shear` (docs/model.md §3, free fibre): the
+/// squares of [`elastic_squares`] and the shear of the branch spring, `f = Fe13 =
+/// ξ2 (ξ1 γ − λ1 s)`.
+fn sheared_squares(s: &Stretch, xi1: f64, xi2: f64, shear: f64, gamma: f64) -> ([f64; 3], f64) {
+    (
+        elastic_squares(s, xi1, xi2),
+        xi2 * (xi1 * gamma - s.l1 * shear),
+    )
+}
+
 impl MaxwellBranch {
     /// `W = gb/2 (λ1² ξ1⁻² + λ2² ξ2⁻² + λ3² ξ1² ξ2² − 3)` (docs/model.md §3).
     #[inline]
@@ -56,6 +66,53 @@ impl MaxwellBranch {
         let dw2 = self.fraction * (e3 - e2) / xi2;
         let [r1, r2] = self.rate(s, xi1, xi2);
         -(dw1 * r1 + dw2 * r2)
+    }
+
+    /// Evolution law with a free fibre at fibre shear `gamma` (docs/model.md §5 and §3, free
+    /// fibre): the isotropic law Ċv = (C − (I/3) Cv)/τ with Cv = UᵀU, U = [[ξ1, 0, s], [0, ξ2,
+    /// 0], [0, 0, 1/(ξ1 ξ2)]], i.e. with ê3 = e3 + f² and I = e1 + e2 + ê3,
+    /// `dξ1/dt = ξ1/(6τ) (2 e1 − e2 − ê3)`, `dξ2/dt = ξ2/(6τ) (2 e2 − e1 − ê3)`,
+    /// `ds/dt = (λ1 γ/ξ1 − s (e1/2 + I/6))/τ`.
+    pub fn rate_sheared(
+        &self,
+        s: &Stretch,
+        xi1: f64,
+        xi2: f64,
+        shear: f64,
+        gamma: f64,
+    ) -> [f64; 3] {
+        let ([e1, e2, e3], f) = sheared_squares(s, xi1, xi2, shear, gamma);
+        let e3h = e3 + f * f;
+        let i = e1 + e2 + e3h;
+        let tau = self.relaxation_time;
+        let k = 1.0 / (6.0 * tau);
+        [
+            k * xi1 * (2.0 * e1 - e2 - e3h),
+            k * xi2 * (2.0 * e2 - e1 - e3h),
+            (s.l1 * gamma / xi1 - shear * (0.5 * e1 + i / 6.0)) / tau,
+        ]
+    }
+
+    /// Dissipation rate with a free fibre, `D = −∂W/∂(ξ1, ξ2, s) · d(ξ1, ξ2, s)/dt` at the
+    /// fibre shear `gamma` that minimises the energy (the envelope theorem: the partials at
+    /// fixed γ), from `∂W/∂ξ1 = gb ((e3 − e1)/ξ1 + ξ2 γ f)`, `∂W/∂ξ2 = gb (e3 − e2 + f²)/ξ2`,
+    /// `∂W/∂s = −gb λ1 ξ2 f`. It equals `gb/(2τ) (tr Ce² − I²/3) ≥ 0` with
+    /// `tr Ce² = e1² + e2² + ê3² + 2 e1 f²` (docs/model.md §5).
+    pub fn dissipation_rate_sheared(
+        &self,
+        s: &Stretch,
+        xi1: f64,
+        xi2: f64,
+        shear: f64,
+        gamma: f64,
+    ) -> f64 {
+        let ([e1, e2, e3], f) = sheared_squares(s, xi1, xi2, shear, gamma);
+        let g = self.fraction;
+        let dw1 = g * ((e3 - e1) / xi1 + xi2 * gamma * f);
+        let dw2 = g * (e3 - e2 + f * f) / xi2;
+        let dws = -g * s.l1 * xi2 * f;
+        let [r1, r2, r3] = self.rate_sheared(s, xi1, xi2, shear, gamma);
+        -(dw1 * r1 + dw2 * r2 + dws * r3)
     }
 }
 

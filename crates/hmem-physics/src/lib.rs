@@ -7,8 +7,11 @@
 //!
 //! Terms:
 //! - [`spring`]: the neo-Hookean spring of modulus `ga`;
-//! - [`branch`]: Maxwell branches (spring in series with a dashpot), internal variables ξ1, ξ2;
-//! - [`magnet`]: the magnetic energy, one of three named models.
+//! - [`branch`]: Maxwell branches (spring in series with a dashpot), internal variables ξ1, ξ2
+//!   (and the dashpot shear s when the fibre shears);
+//! - [`magnet`]: the magnetic energy, one of three named models, with the through-thickness
+//!   fibre free to shear or held normal;
+//! - [`fibre`]: the elastic energy of the fibre shear and the minimisation over it.
 //!
 //! [`Membrane`] sums them. It is generic over the magnet term so that a scene with no field
 //! compiles to code with no magnetic arithmetic in it.
@@ -19,6 +22,7 @@
 pub mod branch;
 pub mod derivs;
 pub mod error;
+pub mod fibre;
 pub mod magnet;
 pub mod membrane;
 pub mod spring;
@@ -27,9 +31,10 @@ pub mod stretch;
 pub use branch::MaxwellBranch;
 pub use derivs::EnergyDerivs;
 pub use error::PhysicsError;
+pub use fibre::ShearState;
 pub use magnet::{
-    Fibre, Magnet, MagnetModel, MagnetTerm, MagnetVisitor, NoField, Qu2024, Yan2023, Zhao2019,
-    visit_magnet,
+    Fibre, Magnet, MagnetModel, MagnetTerm, MagnetVisitor, NoField, Qu2024, Yan2023, Yan2023Free,
+    Zhao2019, Zhao2019Free, visit_magnet,
 };
 pub use membrane::{Material, Membrane};
 pub use spring::Spring;

@@ -3,6 +3,7 @@
 use crate::branch::MaxwellBranch;
 use crate::derivs::EnergyDerivs;
 use crate::error::PhysicsError;
+use crate::fibre::ShearState;
 use crate::magnet::MagnetTerm;
 use crate::spring::Spring;
 use crate::stretch::Stretch;
@@ -116,17 +117,53 @@ impl<M: MagnetTerm> Membrane<M> {
         }
     }
 
+    /// The shear stiffness and dashpot-shear terms at one material point of a shearing
+    /// membrane (`xi` holds (ξ1, ξ2, s) per branch; docs/model.md §3, free fibre).
+    #[inline]
+    pub fn shear_state(&self, xi: &[f64]) -> ShearState {
+        let mut shear = ShearState::spring(self.material.spring.modulus);
+        for (b, x) in self.material.branches.iter().zip(xi.chunks_exact(3)) {
+            shear.add_branch(b.fraction, x[0], x[1], x[2]);
+        }
+        shear
+    }
+
+    /// The fibre shear γ* that minimises the energy (docs/model.md §3, free fibre); 0 when
+    /// the fibre stays normal, NaN if the minimisation fails.
+    pub fn fibre_shear(&self, s: &Stretch, xi: &[f64]) -> f64 {
+        if M::SHEARS {
+            self.magnet.free_fibre_shear(s, &self.shear_state(xi))
+        } else {
+            0.0
+        }
+    }
+
     /// The tilt β of the through-thickness fibre from the normal (tan β = γ/λ3, γ the fibre
     /// shear that minimises the energy); 0 when the fibre stays normal.
-    pub fn fibre_tilt(&self, _s: &Stretch, _xi: &[f64]) -> f64 {
-        0.0
+    pub fn fibre_tilt(&self, s: &Stretch, xi: &[f64]) -> f64 {
+        if M::SHEARS {
+            (self.fibre_shear(s, xi) / s.l3()).atan()
+        } else {
+            0.0
+        }
     }
 
     /// `W` and its derivatives; `xi` holds (ξ1, ξ2) of each branch in order (empty for a
-    /// hyperelastic material).
+    /// hyperelastic material), and the dashpot shear s after them when the magnet shears the
+    /// fibre. For a shearing magnet `W` is the minimum over the fibre shear (docs/model.md §3,
+    /// free fibre), all NaN if that minimisation fails.
     #[inline]
     pub fn energy(&self, s: &Stretch, xi: &[f64]) -> EnergyDerivs {
         let mut d = self.material.spring.energy(s);
+        if M::SHEARS {
+            let mut shear = ShearState::spring(self.material.spring.modulus);
+            for (b, x) in self.material.branches.iter().zip(xi.chunks_exact(3)) {
+                d += b.energy(s, x[0], x[1]);
+                shear.add_branch(b.fraction, x[0], x[1], x[2]);
+            }
+            self.magnet.add_free_fibre(s, &shear, &mut d);
+            return d;
+        }
         for (b, x) in self.material.branches.iter().zip(xi.chunks_exact(2)) {
             d += b.energy(s, x[0], x[1]);
         }
@@ -134,8 +171,22 @@ impl<M: MagnetTerm> Membrane<M> {
         d
     }
 
-    /// `dξ/dt` of every branch at one material point (docs/model.md §5), written into `rate`.
+    /// `dξ/dt` of every branch at one material point (docs/model.md §5), written into `rate`;
+    /// with a shearing magnet also ds/dt, at the fibre shear that minimises the energy.
     pub fn internal_rate(&self, s: &Stretch, xi: &[f64], rate: &mut [f64]) {
+        if M::SHEARS {
+            let gamma = self.fibre_shear(s, xi);
+            for ((b, x), r) in self
+                .material
+                .branches
+                .iter()
+                .zip(xi.chunks_exact(3))
+                .zip(rate.chunks_exact_mut(3))
+            {
+                r.copy_from_slice(&b.rate_sheared(s, x[0], x[1], x[2], gamma));
+            }
+            return;
+        }
         for ((b, x), r) in self
             .material
             .branches
@@ -151,6 +202,16 @@ impl<M: MagnetTerm> Membrane<M> {
 
     /// Total dissipation rate of all branches at one material point.
     pub fn dissipation_rate(&self, s: &Stretch, xi: &[f64]) -> f64 {
+        if M::SHEARS {
+            let gamma = self.fibre_shear(s, xi);
+            return self
+                .material
+                .branches
+                .iter()
+                .zip(xi.chunks_exact(3))
+                .map(|(b, x)| b.dissipation_rate_sheared(s, x[0], x[1], x[2], gamma))
+                .sum();
+        }
         self.material
             .branches
             .iter()

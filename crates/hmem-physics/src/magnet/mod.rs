@@ -7,6 +7,10 @@
 //! | `zhao2019` | −m λ3 cos φ | ideal hard-magnetic Zeeman energy, Zhao et al., JMPS 124 (2019) |
 //! | `yan2023` | −m cos φ | rotation-based, Yan, Aymon & Reis, JMPS (2023) |
 //!
+//! With a free through-thickness fibre ([`Fibre::Free`], the default) `zhao2019` and `yan2023`
+//! are [`Zhao2019Free`] and [`Yan2023Free`]: the membrane limit of their 3D energies, the
+//! minimum over the fibre shear (docs/model.md §3, free fibre). `qu2024` does not see the fibre.
+//!
 //! κ and m are signed couplings (scene key `coupling`). With through-thickness magnetisation,
 //! `m = Br Ba / (μ0 G)`; the paper's κ = B*², B* = B/√(μ0 G) (docs/model.md §7).
 
@@ -14,13 +18,18 @@ use std::fmt;
 
 mod qu2024;
 mod yan2023;
+mod yan2023_free;
 mod zhao2019;
+mod zhao2019_free;
 
 pub use qu2024::Qu2024;
 pub use yan2023::Yan2023;
+pub use yan2023_free::Yan2023Free;
 pub use zhao2019::Zhao2019;
+pub use zhao2019_free::Zhao2019Free;
 
 use crate::derivs::EnergyDerivs;
+use crate::fibre::ShearState;
 use crate::stretch::Stretch;
 
 /// A magnetic energy term. Implemented by zero-cost types so that the solver is
@@ -40,6 +49,22 @@ pub trait MagnetTerm: Copy + Send + Sync + fmt::Debug + 'static {
     /// fibre shear, and each Maxwell branch carries a dashpot shear as a third internal
     /// variable (docs/model.md §3).
     const SHEARS: bool = false;
+    /// For a shearing term (docs/model.md §3, free fibre): adds to `d` the minimum over the
+    /// fibre shear γ of `½ μ_s γ² − B γ + C` ([`ShearState`]) plus this term's energy at γ,
+    /// with its derivatives in (λ1, λ2, φ), and returns the minimiser γ*. On failure (no
+    /// minimiser, W_γγ ≤ 0 there, non-finite input) `d` is all NaN and γ* is NaN. The
+    /// default is that of a term blind to the fibre; [`crate::Membrane`] calls this only
+    /// when [`Self::SHEARS`] is true.
+    #[inline]
+    fn add_free_fibre(&self, s: &Stretch, shear: &ShearState, d: &mut EnergyDerivs) -> f64 {
+        self.add_to(s, d);
+        shear.add_elastic_minimum(s, d)
+    }
+    /// The minimiser γ* of [`Self::add_free_fibre`] alone (NaN on failure).
+    #[inline]
+    fn free_fibre_shear(&self, s: &Stretch, shear: &ShearState) -> f64 {
+        shear.elastic_minimiser(s)
+    }
 }
 
 /// No applied field.
@@ -116,15 +141,20 @@ pub trait MagnetVisitor {
 /// of [`MagnetModel`] and its arms here and in [`MagnetModel::name`].
 pub fn visit_magnet<V: MagnetVisitor>(magnet: Option<Magnet>, visitor: V) -> V::Output {
     let Some(Magnet {
-        model, coupling, ..
+        model,
+        coupling,
+        fibre,
     }) = magnet
     else {
         return visitor.visit(NoField);
     };
-    match model {
-        MagnetModel::Qu2024 => visitor.visit(Qu2024 { kappa: coupling }),
-        MagnetModel::Zhao2019 => visitor.visit(Zhao2019 { m: coupling }),
-        MagnetModel::Yan2023 => visitor.visit(Yan2023 { m: coupling }),
+    match (model, fibre) {
+        // qu2024's energy does not see the fibre shear: the fibre stays normal either way.
+        (MagnetModel::Qu2024, _) => visitor.visit(Qu2024 { kappa: coupling }),
+        (MagnetModel::Zhao2019, Fibre::Free) => visitor.visit(Zhao2019Free { m: coupling }),
+        (MagnetModel::Zhao2019, Fibre::Normal) => visitor.visit(Zhao2019 { m: coupling }),
+        (MagnetModel::Yan2023, Fibre::Free) => visitor.visit(Yan2023Free { m: coupling }),
+        (MagnetModel::Yan2023, Fibre::Normal) => visitor.visit(Yan2023 { m: coupling }),
     }
 }
 

@@ -1,0 +1,234 @@
+//! `yan2023` with a free through-thickness fibre (docs/model.md §3, free fibre): the
+//! magnetisation turns with the polar rotation R of F = R U, and with the fibre shear γ the
+//! meridional block of F is the rotation by φ of [[λ1, γ], [0, λ3]], whose polar rotation turns
+//! by φ − ψ, ψ = atan(γ/S), S = λ1 + λ3. So W_mag = −m (R N3)·e_z = −m cos(φ − ψ)
+//! = −m (S cos φ + γ sin φ)/√(S² + γ²), and the membrane energy is the minimum over γ of
+//! `½ μ_s γ² − B γ + C + W_mag`, found by a safeguarded Newton iteration per evaluation.
+//!
+//! The minimiser satisfies |μ_s γ − B| ≤ |m|/S, the bracket of the bisection fallback; the
+//! function is strictly convex if μ_s S² > |m|. Newton starts from one Newton step off γ = 0,
+//! γ1 = (B + m sin φ/S)/(μ_s + m cos φ/S²) (the leading order γ0 = (B + m sin φ/S)/μ_s with
+//! its next-order correction), and takes 3–4 steps to |Δγ| ≤ 1e-15.
+
+use crate::derivs::EnergyDerivs;
+use crate::fibre::{ShearState, Sheared, fail};
+use crate::magnet::{MagnetTerm, Yan2023};
+use crate::stretch::Stretch;
+
+/// Rotation-based energy with the fibre free to shear: the membrane limit of −m (R N3)·e_z.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Yan2023Free {
+    pub m: f64,
+}
+
+/// Newton steps before the bisection fallback.
+const NEWTON_STEPS: usize = 8;
+/// Convergence: |Δγ| ≤ TOL max(1, |γ|).
+const TOL: f64 = 1e-15;
+/// Bisection steps at most (the bracket halves to round-off well before).
+const BISECTION_STEPS: usize = 200;
+
+/// The quantities at one (λ1, λ2, φ) that do not depend on γ.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    m: f64,
+    mu: f64,
+    b: f64,
+    s: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Point {
+    /// (∂W/∂γ, ∂²W/∂γ²) at γ.
+    #[inline]
+    fn slope(&self, g: f64) -> (f64, f64) {
+        let Self {
+            m,
+            mu,
+            b,
+            s,
+            sin,
+            cos,
+        } = *self;
+        let dd = s * s + g * g;
+        let idd = 1.0 / dd;
+        let irho = idd.sqrt();
+        let ca = (s * cos + g * sin) * irho;
+        let sa = (s * sin - g * cos) * irho;
+        let pg = s * idd; // ∂ψ/∂γ
+        let pgg = -2.0 * g * pg * idd; // ∂²ψ/∂γ²
+        (mu * g - b - m * sa * pg, mu + m * (ca * pg * pg - sa * pgg))
+    }
+}
+
+impl Yan2023Free {
+    fn point(&self, s: &Stretch, shear: &ShearState) -> Point {
+        let (sin, cos) = s.phi.sin_cos();
+        Point {
+            m: self.m,
+            mu: shear.mu,
+            b: s.l1 * shear.bb,
+            s: s.l1 + s.l3(),
+            sin,
+            cos,
+        }
+    }
+
+    /// The minimiser γ* (NaN if none is found, or if W_γγ ≤ 0 on the way and the bisection
+    /// fails too); the caller checks W_γγ at it.
+    #[inline]
+    fn minimiser(&self, p: &Point) -> f64 {
+        if !(p.mu > 0.0 && p.s > 0.0) {
+            return f64::NAN;
+        }
+        let is = 1.0 / p.s;
+        let lead = p.b + p.m * p.sin * is;
+        let curv0 = p.mu + p.m * p.cos * is * is;
+        let mut g = if curv0 > 0.5 * p.mu {
+            lead / curv0
+        } else {
+            lead / p.mu
+        };
+        for _ in 0..NEWTON_STEPS {
+            let (wg, wgg) = p.slope(g);
+            if !(wgg > 0.0) {
+                break;
+            }
+            let step = wg / wgg;
+            g -= step;
+            if step.abs() <= TOL * g.abs().max(1.0) {
+                return g;
+            }
+        }
+        Self::bisection(p, is)
+    }
+
+    /// Bisection on ∂W/∂γ over the bracket [(B − |m|/S)/μ_s, (B + |m|/S)/μ_s].
+    #[cold]
+    fn bisection(p: &Point, is: f64) -> f64 {
+        let half = p.m.abs() * is / p.mu;
+        let centre = p.b / p.mu;
+        let (mut lo, mut hi) = (centre - half, centre + half);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return f64::NAN;
+        }
+        for _ in 0..BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if !(mid > lo && mid < hi) || hi - lo <= TOL * mid.abs().max(1.0) {
+                return mid;
+            }
+            let (wg, _) = p.slope(mid);
+            if wg > 0.0 {
+                hi = mid;
+            } else if wg < 0.0 {
+                lo = mid;
+            } else if wg == 0.0 {
+                return mid;
+            } else {
+                return f64::NAN;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The energy `½ μ_s γ² − B γ + C − m cos(φ − ψ)` and its partials in (λ1, λ2, φ, γ) at γ.
+    pub fn sheared(&self, s: &Stretch, shear: &ShearState, g: f64) -> Sheared {
+        let m = self.m;
+        let ShearState { mu, bb, cc } = *shear;
+        let (l1, l2) = (s.l1, s.l2);
+        let (i1, i2) = (1.0 / l1, 1.0 / l2);
+        let l3 = i1 * i2;
+        let sv = l1 + l3;
+        // S = λ1 + λ3 and its partials in (λ1, λ2)
+        let s1 = 1.0 - l3 * i1;
+        let s2 = -l3 * i2;
+        let s11 = 2.0 * l3 * i1 * i1;
+        let s12 = l3 * i1 * i2;
+        let s22 = 2.0 * l3 * i2 * i2;
+        let (sin, cos) = s.phi.sin_cos();
+        let b = l1 * bb;
+        let c = l1 * l1 * cc;
+        let dd = sv * sv + g * g;
+        let idd = 1.0 / dd;
+        let irho = idd.sqrt();
+        let ca = (sv * cos + g * sin) * irho; // cos(φ − ψ) = (R N3)·e_z
+        let sa = (sv * sin - g * cos) * irho; // sin(φ − ψ)
+        // ψ = atan(γ/S) and its partials
+        let ps = -g * idd;
+        let pg = sv * idd;
+        let pss = 2.0 * sv * g * idd * idd;
+        let pgg = -pss;
+        let psg = (g * g - sv * sv) * idd * idd;
+        let (mca, msa) = (m * ca, m * sa);
+        let ws = -msa * ps;
+        let wss = mca * ps * ps - msa * pss;
+        let wsg = mca * ps * pg - msa * psg;
+        let w1phi = -mca * ps * s1;
+        let w2phi = -mca * ps * s2;
+        Sheared {
+            x: EnergyDerivs {
+                w: 0.5 * mu * g * g - b * g + c - mca,
+                d1: ws * s1 - g * bb + 2.0 * l1 * cc,
+                d2: ws * s2,
+                dphi: msa,
+                d11: wss * s1 * s1 + ws * s11 + 2.0 * cc,
+                d12: wss * s1 * s2 + ws * s12,
+                d22: wss * s2 * s2 + ws * s22,
+                d1phi: w1phi,
+                d2phi: w2phi,
+                dphiphi: mca,
+            },
+            dg: mu * g - b - msa * pg,
+            dgg: mu + mca * pg * pg - msa * pgg,
+            d1g: wsg * s1 - bb,
+            d2g: wsg * s2,
+            dphig: -mca * pg,
+        }
+    }
+
+    /// The minimiser γ* and the energy's partials there (`None` if the minimisation fails).
+    pub fn minimum(&self, s: &Stretch, shear: &ShearState) -> Option<(f64, Sheared)> {
+        let g = self.minimiser(&self.point(s, shear));
+        if !g.is_finite() {
+            return None;
+        }
+        Some((g, self.sheared(s, shear, g)))
+    }
+}
+
+impl MagnetTerm for Yan2023Free {
+    const ROTATES: bool = true;
+    const SHEARS: bool = true;
+    fn coupling(&self) -> f64 {
+        self.m
+    }
+    fn with_coupling(self, c: f64) -> Self {
+        Self { m: c }
+    }
+    /// The energy with the fibre held normal (γ = 0), as [`Yan2023`]; the membrane uses
+    /// [`MagnetTerm::add_free_fibre`] instead.
+    #[inline]
+    fn add_to(&self, s: &Stretch, d: &mut EnergyDerivs) {
+        Yan2023 { m: self.m }.add_to(s, d);
+    }
+
+    #[inline]
+    fn free_fibre_shear(&self, s: &Stretch, shear: &ShearState) -> f64 {
+        match self.minimum(s, shear) {
+            Some((g, p)) if p.dgg > crate::fibre::MIN_CURVATURE * shear.mu => g,
+            _ => f64::NAN,
+        }
+    }
+
+    #[inline]
+    fn add_free_fibre(&self, s: &Stretch, shear: &ShearState, d: &mut EnergyDerivs) -> f64 {
+        match self.minimum(s, shear) {
+            Some((g, p)) if p.reduce_into(shear.mu, d) => g,
+            _ => {
+                fail(d);
+                f64::NAN
+            }
+        }
+    }
+}
