@@ -108,7 +108,7 @@ impl MaxwellBranch {
     ) -> f64 {
         let ([e1, e2, e3], f) = sheared_squares(s, xi1, xi2, shear, gamma);
         let g = self.fraction;
-        let dw1 = g * ((e3 - e1) / xi1 + xi2 * gamma * f);
+        let dw1 = g * (e3 - e1) / xi1 + g * xi2 * gamma * f;
         let dw2 = g * (e3 - e2 + f * f) / xi2;
         let dws = -g * s.l1 * xi2 * f;
         let [r1, r2, r3] = self.rate_sheared(s, xi1, xi2, shear, gamma);

@@ -224,7 +224,7 @@ impl<M: MagnetTerm> Membrane<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::magnet::{NoField, Qu2024, Yan2023, Zhao2019};
+    use crate::magnet::{NoField, Qu2024, Yan2023, Yan2023Free, Zhao2019, Zhao2019Free};
 
     /// Central-difference check of every first and second derivative of `W`.
     fn check_derivatives<M: MagnetTerm>(m: &Membrane<M>, s: Stretch, xi: &[f64]) {
@@ -291,6 +291,27 @@ mod tests {
                 check_derivatives(&Membrane::new(viscous(), Qu2024 { kappa: c }), s, &xi);
                 check_derivatives(&Membrane::new(viscous(), Zhao2019 { m: c }), s, &xi);
                 check_derivatives(&Membrane::new(viscous(), Yan2023 { m: c }), s, &xi);
+            }
+        }
+    }
+
+    #[test]
+    fn free_fibre_derivatives_match_finite_differences() {
+        // (ξ1, ξ2, s) per branch: stretched, compressed and sheared dashpots
+        let xi = [1.1, 0.9, 0.15, 1.3, 1.05, -0.2];
+        let points = POINTS
+            .into_iter()
+            .chain([(1.3, 1.3, 0.5), (0.7, 1.9, 1.4), (2.2, 0.9, -1.0)]);
+        for (l1, l2, phi) in points {
+            let s = Stretch::new(l1, l2, phi);
+            for m in [-0.5, -0.1, 0.1, 0.5] {
+                let hyper = Material::hyperelastic;
+                check_derivatives(&Membrane::new(hyper(), Zhao2019Free { m }), s, &[]);
+                check_derivatives(&Membrane::new(hyper(), Yan2023Free { m }), s, &[]);
+                check_derivatives(&Membrane::new(viscous(), Zhao2019Free { m }), s, &xi);
+                check_derivatives(&Membrane::new(viscous(), Yan2023Free { m }), s, &xi);
+                let e = Membrane::new(viscous(), Yan2023Free { m }).energy(&s, &xi);
+                assert!(e.w.is_finite() && e.dphiphi.is_finite(), "{e:?}");
             }
         }
     }
