@@ -6,9 +6,9 @@
 //! `½ μ_s γ² − B γ + C + W_mag`, found by a safeguarded Newton iteration per evaluation.
 //!
 //! The minimiser satisfies |μ_s γ − B| ≤ |m|/S, the bracket of the bisection fallback; the
-//! function is strictly convex if μ_s S² > |m|. Newton starts from one Newton step off γ = 0,
-//! γ1 = (B + m sin φ/S)/(μ_s + m cos φ/S²) (the leading order γ0 = (B + m sin φ/S)/μ_s with
-//! its next-order correction), and takes 3–4 steps to |Δγ| ≤ 1e-15.
+//! function is strictly convex if μ_s S² > |m|. Newton starts from one Halley step off γ = 0
+//! (the leading order γ0 = (B + m sin φ/S)/μ_s with its next-order corrections), and converges
+//! in 1–3 steps (fewer than 2 on average) to |Δγ| ≤ 1e-15.
 
 use crate::derivs::EnergyDerivs;
 use crate::fibre::{ShearState, Sheared, fail};
@@ -40,9 +40,9 @@ struct Point {
 }
 
 impl Point {
-    /// (∂W/∂γ, ∂²W/∂γ²) at γ.
+    /// (∂W/∂γ, ∂²W/∂γ², ∂³W/∂γ³) at γ.
     #[inline]
-    fn slope(&self, g: f64) -> (f64, f64) {
+    fn slope(&self, g: f64) -> (f64, f64, f64) {
         let Self {
             m,
             mu,
@@ -53,23 +53,29 @@ impl Point {
         } = *self;
         let dd = s * s + g * g;
         let idd = 1.0 / dd;
-        let irho = idd.sqrt();
+        let irho = dd.sqrt() * idd; // 1/√D, the square root alongside the division
         let ca = (s * cos + g * sin) * irho;
         let sa = (s * sin - g * cos) * irho;
         let pg = s * idd; // ∂ψ/∂γ
         let pgg = -2.0 * g * pg * idd; // ∂²ψ/∂γ²
-        (mu * g - b - m * sa * pg, mu + m * (ca * pg * pg - sa * pgg))
+        let pggg = 2.0 * pg * (3.0 * g * g - s * s) * idd * idd; // ∂³ψ/∂γ³
+        (
+            mu * g - b - m * sa * pg,
+            mu + m * (ca * pg * pg - sa * pgg),
+            m * (sa * (pg * pg * pg - pggg) + 3.0 * ca * pg * pgg),
+        )
     }
 }
 
 impl Yan2023Free {
+    #[inline]
     fn point(&self, s: &Stretch, shear: &ShearState) -> Point {
         let (sin, cos) = s.phi.sin_cos();
         Point {
             m: self.m,
             mu: shear.mu,
             b: s.l1 * shear.bb,
-            s: s.l1 + s.l3(),
+            s: s.l1 + 1.0 / s.l1 * (1.0 / s.l2),
             sin,
             cos,
         }
@@ -82,32 +88,46 @@ impl Yan2023Free {
         if !(p.mu > 0.0 && p.s > 0.0) {
             return f64::NAN;
         }
-        let is = 1.0 / p.s;
-        let lead = p.b + p.m * p.sin * is;
-        let curv0 = p.mu + p.m * p.cos * is * is;
-        let mut g = if curv0 > 0.5 * p.mu {
-            lead / curv0
+        // The start: one Halley step from γ = 0, where W' = −(B + m sin φ/S),
+        // W'' = μ_s + m cos φ/S² and W''' = 3 m sin φ/S³ need no square root; scaled by
+        // powers of S, w1 = S³ W', w2 = S² W'', w3 = S³ W''', so that it takes one division.
+        // Without its correction it is the Newton step γ1 = (B + m sin φ/S)/(μ_s + m cos φ/S²),
+        // and where the curvature at 0 is too small, the leading order γ0 = (B + m sin φ/S)/μ_s.
+        let (s, s2) = (p.s, p.s * p.s);
+        let w1 = -(p.b * s2 + p.m * p.sin * s) * s;
+        let w2 = p.mu * s2 + p.m * p.cos;
+        let w3 = 3.0 * p.m * p.sin;
+        let a = 2.0 * w2 * w2 * s2;
+        let c = w1 * w3;
+        let mut g = if !(w2 > 0.5 * p.mu * s2) {
+            -w1 / (p.mu * s2 * s)
+        } else if c.abs() < 0.5 * a {
+            -2.0 * w1 * w2 * s / (a - c)
         } else {
-            lead / p.mu
+            -w1 / (w2 * s)
         };
         for _ in 0..NEWTON_STEPS {
-            let (wg, wgg) = p.slope(g);
+            let (wg, wgg, wggg) = p.slope(g);
             if !(wgg > 0.0) {
                 break;
             }
             let step = wg / wgg;
             g -= step;
-            if step.abs() <= TOL * g.abs().max(1.0) {
+            // Converged if the step was below the tolerance, or if the step that would follow
+            // is: Newton converges quadratically, the error left after this step being about
+            // |W_γγγ|/(2 W_γγ) step² (with a factor 10 of margin).
+            let tol = TOL * g.abs().max(1.0);
+            if step.abs() <= tol || 5.0 * wggg.abs() * step * step <= wgg * tol {
                 return g;
             }
         }
-        Self::bisection(p, is)
+        Self::bisection(p)
     }
 
     /// Bisection on ∂W/∂γ over the bracket [(B − |m|/S)/μ_s, (B + |m|/S)/μ_s].
     #[cold]
-    fn bisection(p: &Point, is: f64) -> f64 {
-        let half = p.m.abs() * is / p.mu;
+    fn bisection(p: &Point) -> f64 {
+        let half = p.m.abs() / (p.s * p.mu);
         let centre = p.b / p.mu;
         let (mut lo, mut hi) = (centre - half, centre + half);
         if !(lo.is_finite() && hi.is_finite()) {
@@ -118,7 +138,7 @@ impl Yan2023Free {
             if !(mid > lo && mid < hi) || hi - lo <= TOL * mid.abs().max(1.0) {
                 return mid;
             }
-            let (wg, _) = p.slope(mid);
+            let (wg, _, _) = p.slope(mid);
             if wg > 0.0 {
                 hi = mid;
             } else if wg < 0.0 {
@@ -134,24 +154,29 @@ impl Yan2023Free {
 
     /// The energy `½ μ_s γ² − B γ + C − m cos(φ − ψ)` and its partials in (λ1, λ2, φ, γ) at γ.
     pub fn sheared(&self, s: &Stretch, shear: &ShearState, g: f64) -> Sheared {
+        self.sheared_at(&self.point(s, shear), s, shear, g)
+    }
+
+    #[inline]
+    fn sheared_at(&self, p: &Point, s: &Stretch, shear: &ShearState, g: f64) -> Sheared {
         let m = self.m;
         let ShearState { mu, bb, cc } = *shear;
         let (l1, l2) = (s.l1, s.l2);
         let (i1, i2) = (1.0 / l1, 1.0 / l2);
         let l3 = i1 * i2;
-        let sv = l1 + l3;
+        let sv = p.s;
         // S = λ1 + λ3 and its partials in (λ1, λ2)
         let s1 = 1.0 - l3 * i1;
         let s2 = -l3 * i2;
         let s11 = 2.0 * l3 * i1 * i1;
         let s12 = l3 * i1 * i2;
         let s22 = 2.0 * l3 * i2 * i2;
-        let (sin, cos) = s.phi.sin_cos();
-        let b = l1 * bb;
+        let (sin, cos) = (p.sin, p.cos);
+        let b = p.b;
         let c = l1 * l1 * cc;
         let dd = sv * sv + g * g;
         let idd = 1.0 / dd;
-        let irho = idd.sqrt();
+        let irho = dd.sqrt() * idd;
         let ca = (sv * cos + g * sin) * irho; // cos(φ − ψ) = (R N3)·e_z
         let sa = (sv * sin - g * cos) * irho; // sin(φ − ψ)
         // ψ = atan(γ/S) and its partials
@@ -188,12 +213,14 @@ impl Yan2023Free {
     }
 
     /// The minimiser γ* and the energy's partials there (`None` if the minimisation fails).
+    #[inline]
     pub fn minimum(&self, s: &Stretch, shear: &ShearState) -> Option<(f64, Sheared)> {
-        let g = self.minimiser(&self.point(s, shear));
+        let p = self.point(s, shear);
+        let g = self.minimiser(&p);
         if !g.is_finite() {
             return None;
         }
-        Some((g, self.sheared(s, shear, g)))
+        Some((g, self.sheared_at(&p, s, shear, g)))
     }
 }
 
