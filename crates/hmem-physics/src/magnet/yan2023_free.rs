@@ -242,9 +242,12 @@ impl MagnetTerm for Yan2023Free {
 
     #[inline]
     fn free_fibre_shear(&self, s: &Stretch, shear: &ShearState) -> f64 {
-        match self.minimum(s, shear) {
-            Some((g, p)) if p.dgg > crate::fibre::MIN_CURVATURE * shear.mu => g,
-            _ => f64::NAN,
+        let p = self.point(s, shear);
+        let g = self.minimiser(&p);
+        if p.slope(g).1 > crate::fibre::MIN_CURVATURE * shear.mu {
+            g
+        } else {
+            f64::NAN
         }
     }
 
