@@ -39,10 +39,48 @@ struct Point {
     cos: f64,
 }
 
+/// γ with 1/D and 1/√D, D = S² + γ².
+#[derive(Clone, Copy, Debug)]
+struct Roots {
+    g: f64,
+    idd: f64,
+    irho: f64,
+}
+
+impl Roots {
+    #[inline]
+    fn at(s: f64, g: f64) -> Self {
+        let dd = s * s + g * g;
+        let idd = 1.0 / dd;
+        // 1/√D with the square root alongside the division
+        Self {
+            g,
+            idd,
+            irho: dd.sqrt() * idd,
+        }
+    }
+
+    /// The same at a nearby γ: with D' = D (1 + x), 1/D' and 1/√D' by their Taylor series in
+    /// x to x³ (relative error below x⁴ ≤ 1e-20) when |x| ≤ 1e-5, as after a Newton step
+    /// near convergence (no division, no square root); else anew.
+    #[inline]
+    fn moved(self, s: f64, g: f64) -> Self {
+        let x = (g - self.g) * (g + self.g) * self.idd;
+        if !(x.abs() <= 1e-5) {
+            return Self::at(s, g);
+        }
+        Self {
+            g,
+            idd: self.idd * (1.0 - x * (1.0 - x * (1.0 - x))),
+            irho: self.irho * (1.0 - x * (0.5 - x * (0.375 - 0.3125 * x))),
+        }
+    }
+}
+
 impl Point {
     /// (∂W/∂γ, ∂²W/∂γ², ∂³W/∂γ³) at γ.
     #[inline]
-    fn slope(&self, g: f64) -> (f64, f64, f64) {
+    fn slope(&self, r: &Roots) -> (f64, f64, f64) {
         let Self {
             m,
             mu,
@@ -51,9 +89,7 @@ impl Point {
             sin,
             cos,
         } = *self;
-        let dd = s * s + g * g;
-        let idd = 1.0 / dd;
-        let irho = dd.sqrt() * idd; // 1/√D, the square root alongside the division
+        let Roots { g, idd, irho } = *r;
         let ca = (s * cos + g * sin) * irho;
         let sa = (s * sin - g * cos) * irho;
         let pg = s * idd; // ∂ψ/∂γ
@@ -81,12 +117,12 @@ impl Yan2023Free {
         }
     }
 
-    /// The minimiser γ* (NaN if none is found, or if W_γγ ≤ 0 on the way and the bisection
-    /// fails too); the caller checks W_γγ at it.
+    /// The minimiser γ* with its roots (γ* NaN if none is found, or if W_γγ ≤ 0 on the way
+    /// and the bisection fails too); the caller checks W_γγ at it.
     #[inline]
-    fn minimiser(&self, p: &Point) -> f64 {
+    fn minimiser(&self, p: &Point) -> Roots {
         if !(p.mu > 0.0 && p.s > 0.0) {
-            return f64::NAN;
+            return Roots::at(p.s, f64::NAN);
         }
         // The start: one Halley step from γ = 0, where W' = −(B + m sin φ/S),
         // W'' = μ_s + m cos φ/S² and W''' = 3 m sin φ/S³ need no square root; scaled by
@@ -99,29 +135,31 @@ impl Yan2023Free {
         let w3 = 3.0 * p.m * p.sin;
         let a = 2.0 * w2 * w2 * s2;
         let c = w1 * w3;
-        let mut g = if !(w2 > 0.5 * p.mu * s2) {
+        let g = if !(w2 > 0.5 * p.mu * s2) {
             -w1 / (p.mu * s2 * s)
         } else if c.abs() < 0.5 * a {
             -2.0 * w1 * w2 * s / (a - c)
         } else {
             -w1 / (w2 * s)
         };
+        let mut r = Roots::at(s, g);
         for _ in 0..NEWTON_STEPS {
-            let (wg, wgg, wggg) = p.slope(g);
+            let (wg, wgg, wggg) = p.slope(&r);
             if !(wgg > 0.0) {
                 break;
             }
             let step = wg / wgg;
-            g -= step;
+            let g = r.g - step;
+            r = r.moved(s, g);
             // Converged if the step was below the tolerance, or if the step that would follow
             // is: Newton converges quadratically, the error left after this step being about
             // |W_γγγ|/(2 W_γγ) step² (with a factor 10 of margin).
             let tol = TOL * g.abs().max(1.0);
             if step.abs() <= tol || 5.0 * wggg.abs() * step * step <= wgg * tol {
-                return g;
+                return r;
             }
         }
-        Self::bisection(p)
+        Roots::at(s, Self::bisection(p))
     }
 
     /// Bisection on ∂W/∂γ over the bracket [(B − |m|/S)/μ_s, (B + |m|/S)/μ_s].
@@ -138,7 +176,7 @@ impl Yan2023Free {
             if !(mid > lo && mid < hi) || hi - lo <= TOL * mid.abs().max(1.0) {
                 return mid;
             }
-            let (wg, _, _) = p.slope(mid);
+            let (wg, _, _) = p.slope(&Roots::at(p.s, mid));
             if wg > 0.0 {
                 hi = mid;
             } else if wg < 0.0 {
@@ -154,11 +192,12 @@ impl Yan2023Free {
 
     /// The energy `½ μ_s γ² − B γ + C − m cos(φ − ψ)` and its partials in (λ1, λ2, φ, γ) at γ.
     pub fn sheared(&self, s: &Stretch, shear: &ShearState, g: f64) -> Sheared {
-        self.sheared_at(&self.point(s, shear), s, shear, g)
+        let p = self.point(s, shear);
+        self.sheared_at(&p, &Roots::at(p.s, g), s, shear)
     }
 
     #[inline]
-    fn sheared_at(&self, p: &Point, s: &Stretch, shear: &ShearState, g: f64) -> Sheared {
+    fn sheared_at(&self, p: &Point, r: &Roots, s: &Stretch, shear: &ShearState) -> Sheared {
         let m = self.m;
         let ShearState { mu, bb, cc } = *shear;
         let (l1, l2) = (s.l1, s.l2);
@@ -174,9 +213,7 @@ impl Yan2023Free {
         let (sin, cos) = (p.sin, p.cos);
         let b = p.b;
         let c = l1 * l1 * cc;
-        let dd = sv * sv + g * g;
-        let idd = 1.0 / dd;
-        let irho = dd.sqrt() * idd;
+        let Roots { g, idd, irho } = *r;
         let ca = (sv * cos + g * sin) * irho; // cos(φ − ψ) = (R N3)·e_z
         let sa = (sv * sin - g * cos) * irho; // sin(φ − ψ)
         // ψ = atan(γ/S) and its partials
@@ -216,11 +253,11 @@ impl Yan2023Free {
     #[inline]
     pub fn minimum(&self, s: &Stretch, shear: &ShearState) -> Option<(f64, Sheared)> {
         let p = self.point(s, shear);
-        let g = self.minimiser(&p);
-        if !g.is_finite() {
+        let r = self.minimiser(&p);
+        if !r.g.is_finite() {
             return None;
         }
-        Some((g, self.sheared_at(&p, s, shear, g)))
+        Some((r.g, self.sheared_at(&p, &r, s, shear)))
     }
 }
 
@@ -243,9 +280,9 @@ impl MagnetTerm for Yan2023Free {
     #[inline]
     fn free_fibre_shear(&self, s: &Stretch, shear: &ShearState) -> f64 {
         let p = self.point(s, shear);
-        let g = self.minimiser(&p);
-        if p.slope(g).1 > crate::fibre::MIN_CURVATURE * shear.mu {
-            g
+        let r = self.minimiser(&p);
+        if p.slope(&r).1 > crate::fibre::MIN_CURVATURE * shear.mu {
+            r.g
         } else {
             f64::NAN
         }
