@@ -104,6 +104,27 @@ fn zhao2019_free_matches_the_brute_force_reference() {
 }
 
 #[test]
+fn yan2023_free_shear_gradient_matches_the_reference() {
+    let doc: Value = serde_json::from_str(REFERENCE).expect("reference.json parses");
+    for (k, st) in doc["states"].as_array().unwrap().iter().enumerate() {
+        let s = Stretch::new(num(&st["l1"]), num(&st["l2"]), num(&st["phi"]));
+        let term = Yan2023Free { m: num(&st["m"]) };
+        let shear = ShearState::spring(num(&st["mu_s"]));
+        let g = term.free_fibre_shear(&s, &shear);
+        let ours = term.sheared(&s, &shear, g).shear_gradient();
+        let want = vec3(&st["yan2023"]["dgamma"]);
+        for i in 0..3 {
+            assert!(
+                rel(ours[i], want[i]) < 1e-12,
+                "state {k} dgamma[{i}]: {} vs {}",
+                ours[i],
+                want[i]
+            );
+        }
+    }
+}
+
+#[test]
 fn yan2023_free_matches_the_brute_force_reference() {
     let worst = check(Yan2023Free { m: 0.0 }, "yan2023", |term, s, shear, g| {
         term.sheared(s, shear, g).dgg
