@@ -628,8 +628,8 @@ pub fn figures() -> Vec<Figure> {
                       (a) qu2024, the paper's printed (κ/2)λ₃²; (b) zhao2019 and (c) yan2023 with the \
                       free fibre (the membrane limits of −m (F N₃)·e_z and −m (R N₃)·e_z, hmem's default); \
                       (d) zhao2019, −m λ₃ cos φ, and (e) yan2023, −m cos φ, with the fibre kept normal. \
-                      The models disagree in the sign of the field's effect; the fibre changes z* by \
-                      O(m²), under 0.1 % here (m = ±0.032).",
+                      The models disagree in the sign of the field's effect; the free fibre raises z* by \
+                      O(m²), at most 0.5 % here (m = ±0.032, at low p*).",
             columns: 3,
             panels: [
                 ("(a)", MagnetModel::Qu2024, Fibre::Free),

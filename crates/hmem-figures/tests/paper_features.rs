@@ -419,14 +419,21 @@ fn models_disagree_in_the_sign_of_the_field_effect() {
     // Without field the models and fibres are the same membrane.
     let base: Vec<f64> = (0..5).map(|p| z(p, zero)).collect();
     assert!(base.iter().all(|b| (b - base[0]).abs() < 1e-9), "{base:?}");
-    // The free fibre lowers the energy by O(m²): it changes z* by under 0.1 % here.
+    // The free fibre lowers the energy by O(m²) for either sign of the field, so the
+    // membrane inflates a little more than with the normal fibre, at every pressure.
+    let mut largest: f64 = 0.0;
     for (free, normal) in [(1, 3), (2, 4)] {
         for b in [minus, plus] {
-            let (f, n) = (z(free, b), z(normal, b));
-            assert!(
-                (f - n).abs() < 1e-3 * n,
-                "panels {free}/{normal} at {b}: {f} vs {n}"
-            );
+            let (f, n) = (line(&v, free, b), line(&v, normal, b));
+            for (pf, pn) in f.points.iter().zip(&n.points) {
+                let rel = (pf.1 - pn.1) / pn.1;
+                assert!(
+                    rel > 0.0 && rel < 1e-2,
+                    "panels {free}/{normal} at {b}: {pf:?} vs {pn:?}"
+                );
+                largest = largest.max(rel);
+            }
         }
     }
+    eprintln!("largest relative change of z* from the free fibre: {largest:.2e}");
 }

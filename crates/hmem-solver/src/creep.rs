@@ -31,7 +31,7 @@ use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
 use crate::internal::{InternalState, unrelaxed_at};
 use crate::meridian::Meridian;
-use crate::radial::{NodalField, Nodes};
+use crate::radial::{NodalField, Nodes, nodal_to_local, rate_to_nodal};
 use crate::rk::{A, C, E};
 use crate::shooting::Shooting;
 use crate::solution::{Equilibrium, LimitPoint};
@@ -126,6 +126,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             nodes,
             values: xi,
             width: self.problem.width(),
+            per_branch: Membrane::<M>::per_branch(),
         };
         let mut s = Shooting::new(
             Meridian {
@@ -164,10 +165,15 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                 });
             }
             let w = self.problem.width();
+            let per_branch = Membrane::<M>::per_branch();
             let mut rate = vec![0.0; xi.len()];
+            let mut local = vec![0.0; w];
             for j in 0..nodes.len() {
                 let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
-                m.internal_rate(&st, &xi[j * w..(j + 1) * w], &mut rate[j * w..(j + 1) * w]);
+                let (r, out) = (nodes.radius[j], &mut rate[j * w..(j + 1) * w]);
+                nodal_to_local(&xi[j * w..(j + 1) * w], r, per_branch, &mut local);
+                m.internal_rate(&st, &local, out);
+                rate_to_nodal(out, r, per_branch);
             }
             Ok(Stage {
                 pole_stretch: l0,

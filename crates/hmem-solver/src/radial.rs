@@ -5,6 +5,10 @@
 //! barycentric formula (stable, O(N) per point). For the smooth fields of a membrane this
 //! converges spectrally, so a few dozen nodes reach tolerances a uniform grid needs
 //! thousands for.
+//!
+//! A dashpot shear s (free fibre, docs/model.md §3) is odd in R: it follows the fibre shear,
+//! which turns with the meridian and vanishes at the pole. Its nodes hold R·s instead, which
+//! is even and smooth in R²; [`NodalField::at`] and [`nodal_to_local`] divide by R again.
 
 use crate::internal::InternalState;
 
@@ -123,9 +127,11 @@ impl Nodes {
 #[derive(Clone, Debug)]
 pub struct NodalField<'a> {
     pub nodes: &'a Nodes,
-    /// Node-major values, `width` per node.
+    /// Node-major values, `width` per node (a dashpot shear as R·s).
     pub values: &'a [f64],
     pub width: usize,
+    /// Internal variables per branch: 3 when the third is a dashpot shear, else 2.
+    pub per_branch: usize,
 }
 
 impl InternalState for NodalField<'_> {
@@ -135,6 +141,42 @@ impl InternalState for NodalField<'_> {
     #[inline]
     fn at(&self, radius: f64, xi: &mut [f64]) {
         self.nodes.interpolate(self.values, self.width, radius, xi);
+        odd_from_nodal(xi, radius, self.per_branch);
+    }
+}
+
+/// Whether component `c` is a dashpot shear (the third of each branch).
+#[inline]
+fn is_shear(c: usize, per_branch: usize) -> bool {
+    per_branch == 3 && c % 3 == 2
+}
+
+/// Turns the interpolated R·s of each dashpot shear into s (0 at the pole).
+#[inline]
+fn odd_from_nodal(xi: &mut [f64], radius: f64, per_branch: usize) {
+    if per_branch != 3 {
+        return;
+    }
+    for (c, x) in xi.iter_mut().enumerate() {
+        if is_shear(c, per_branch) {
+            *x = if radius > 0.0 { *x / radius } else { 0.0 };
+        }
+    }
+}
+
+/// The internal variables at a node of radius `radius` as the physics takes them, from the
+/// nodal values (R·s → s).
+pub(crate) fn nodal_to_local(nodal: &[f64], radius: f64, per_branch: usize, out: &mut [f64]) {
+    out.copy_from_slice(nodal);
+    odd_from_nodal(out, radius, per_branch);
+}
+
+/// The rates at a node in nodal form, in place (ṡ → R·ṡ).
+pub(crate) fn rate_to_nodal(rate: &mut [f64], radius: f64, per_branch: usize) {
+    for (c, r) in rate.iter_mut().enumerate() {
+        if is_shear(c, per_branch) {
+            *r *= radius;
+        }
     }
 }
 

@@ -123,6 +123,12 @@ impl Fields {
         self.z.iter_mut().for_each(|z| *z = -*z);
         self.phi.iter_mut().for_each(|p| *p = -*p);
         self.fibre_tilt.iter_mut().for_each(|b| *b = -*b);
+        // A dashpot shear turns with the meridian, as the fibre tilt does.
+        for (name, column) in self.xi_names.iter().zip(&mut self.xi) {
+            if name.starts_with("shear_") {
+                column.iter_mut().for_each(|s| *s = -*s);
+            }
+        }
         self
     }
 

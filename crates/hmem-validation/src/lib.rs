@@ -255,22 +255,42 @@ pub fn table(rows: &[Row]) -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThinSolidCase {
     pub case: String,
+    /// `t=0`, or `t=T` for the creep comparison at time T.
+    pub time: String,
+    /// The fibre of the membrane compared with the solid (`free`, `normal`; `free` for a
+    /// model that does not see the fibre).
+    pub fibre: String,
     pub thickness: Vec<f64>,
-    pub difference: Vec<f64>,
-    pub ratios: Vec<f64>,
-    /// Whether the membrane reduction is expected to hold at first order for this energy
-    /// (docs/model.md: the zhao2019 and yan2023 membrane energies miss an O(m²) shear term).
+    /// Solid minus membrane pole height at each thickness (`None`: the solid failed there).
+    pub difference: Vec<Option<f64>>,
+    pub ratios: Vec<Option<f64>>,
+    /// Whether the membrane is expected to be the thin limit of the solid: every membrane
+    /// with the free fibre; the normal-fibre forms of zhao2019 and yan2023 miss the O(m²)
+    /// fibre shear (docs/model.md §3) and are the non-converging reference.
     pub expected_linear: bool,
 }
 
 impl ThinSolidCase {
-    /// The scaling check: successive ratios within 15 % of 2.
+    /// The scaling check: every successive ratio that both solids give within 15 % of 2 (a
+    /// failed solid leaves its ratio out; at least one ratio is needed).
     pub fn scales_linearly(&self) -> bool {
-        !self.ratios.is_empty() && self.ratios.iter().all(|r| (1.7..=2.3).contains(r))
+        let known: Vec<f64> = self.ratios.iter().flatten().copied().collect();
+        !known.is_empty() && known.iter().all(|r| (1.7..=2.3).contains(r))
     }
 }
 
-/// Reads `thin_solid.json`.
+fn numbers(v: &Value) -> Vec<Option<f64>> {
+    v.as_array()
+        .map(|a| a.iter().map(Value::as_f64).collect())
+        .unwrap_or_default()
+}
+
+fn ratios(d: &[Option<f64>]) -> Vec<Option<f64>> {
+    d.windows(2).map(|w| Some(w[0]? / w[1]?)).collect()
+}
+
+/// Reads `thin_solid.json`: for every case the t = 0 comparison and, where the fixture has
+/// them, the normal-fibre reference and the creep comparison.
 pub fn thin_solid(file: &Path) -> Result<Vec<ThinSolidCase>, ValidationError> {
     let text = std::fs::read_to_string(file).map_err(|e| fixture_error(file, e.to_string()))?;
     let v: Value = serde_json::from_str(&text).map_err(|e| fixture_error(file, e.to_string()))?;
@@ -284,31 +304,47 @@ pub fn thin_solid(file: &Path) -> Result<Vec<ThinSolidCase>, ValidationError> {
             .iter()
             .filter_map(|s| s["thickness"].as_f64())
             .collect();
-        let difference: Vec<f64> = solid
-            .iter()
-            .filter_map(|s| s["difference"].as_f64())
-            .collect();
-        let ratios = difference.windows(2).map(|w| w[0] / w[1]).collect();
-        let magnet = c["magnet"].as_str().unwrap_or("");
-        out.push(ThinSolidCase {
-            case: name.clone(),
-            thickness,
-            difference,
-            ratios,
-            expected_linear: magnet != "zhao2019" && magnet != "yan2023",
-        });
+        let field =
+            |key: &str| -> Vec<Option<f64>> { solid.iter().map(|s| s[key].as_f64()).collect() };
+        let rotating = matches!(c["magnet"].as_str(), Some("zhao2019" | "yan2023"));
+        let mut push = |time: String, fibre: &str, difference: Vec<Option<f64>>| {
+            out.push(ThinSolidCase {
+                case: name.clone(),
+                time,
+                fibre: fibre.to_string(),
+                thickness: thickness.clone(),
+                ratios: ratios(&difference),
+                difference,
+                expected_linear: fibre == "free",
+            });
+        };
+        push("t=0".into(), "free", field("difference"));
+        if rotating {
+            push("t=0".into(), "normal", field("difference_to_normal"));
+        }
+        let creep = &c["creep"];
+        if let Some(t) = creep["time"].as_f64() {
+            push(format!("t={t}"), "free", numbers(&creep["differences"]));
+            if rotating {
+                push(
+                    format!("t={t}"),
+                    "normal",
+                    numbers(&creep["differences_to_normal"]),
+                );
+            }
+        }
     }
     Ok(out)
 }
 
 pub fn thin_solid_table(cases: &[ThinSolidCase]) -> String {
     let mut out = format!(
-        "{:<28} {:<34} {:<34} {:<16} {}\n",
-        "case", "H", "solid − membrane", "ratios", "scaling ∝ H"
+        "{:<28} {:<5} {:<7} {:<22} {:<34} {:<12} {}\n",
+        "case", "time", "fibre", "H", "solid − membrane", "ratios", "scaling ∝ H"
     );
-    let join = |v: &[f64], p: usize| {
+    let join = |v: &[Option<f64>], p: usize| {
         v.iter()
-            .map(|x| format!("{x:.p$e}"))
+            .map(|x| x.map_or("failed".to_string(), |x| format!("{x:.p$e}")))
             .collect::<Vec<_>>()
             .join(" ")
     };
@@ -316,16 +352,19 @@ pub fn thin_solid_table(cases: &[ThinSolidCase]) -> String {
         let verdict = match (c.scales_linearly(), c.expected_linear) {
             (true, _) => "yes",
             (false, true) => "NO",
-            (false, false) => "no (expected: O(m²) term, docs/model.md)",
+            (false, false) => "no (expected: the normal fibre misses the O(m²) shear)",
         };
+        let h: Vec<String> = c.thickness.iter().map(|x| format!("{x:.1e}")).collect();
         out.push_str(&format!(
-            "{:<28} {:<34} {:<34} {:<16} {}\n",
+            "{:<28} {:<5} {:<7} {:<22} {:<34} {:<12} {}\n",
             c.case,
-            join(&c.thickness, 1),
+            c.time,
+            c.fibre,
+            h.join(" "),
             join(&c.difference, 3),
             c.ratios
                 .iter()
-                .map(|r| format!("{r:.3}"))
+                .map(|r| r.map_or("–".to_string(), |r| format!("{r:.3}")))
                 .collect::<Vec<_>>()
                 .join(" "),
             verdict

@@ -51,8 +51,35 @@ fn the_thin_solid_approaches_the_membrane_linearly_in_thickness() {
     for c in &cases {
         assert_eq!(c.thickness.len(), 3, "{}: three thicknesses", c.case);
         if c.expected_linear {
-            assert!(c.scales_linearly(), "{}: ratios {:?}", c.case, c.ratios);
+            assert!(
+                c.scales_linearly(),
+                "{} {}: ratios {:?}",
+                c.case,
+                c.time,
+                c.ratios
+            );
         }
+    }
+    // Every magnet model with the free fibre is checked at t = 0 and in creep; the normal
+    // fibre of zhao2019 and yan2023 does not converge.
+    for model in ["qu2024", "zhao2019", "yan2023"] {
+        for creep in [false, true] {
+            assert!(
+                cases.iter().any(|c| c.case.contains(model)
+                    && c.fibre == "free"
+                    && (c.time != "t=0") == creep
+                    && c.scales_linearly()),
+                "{model}, creep {creep}: no converging thin-solid comparison"
+            );
+        }
+    }
+    for c in cases.iter().filter(|c| c.fibre == "normal") {
+        assert!(
+            !c.scales_linearly(),
+            "{} {}: the normal fibre converged",
+            c.case,
+            c.time
+        );
     }
     insta::assert_snapshot!("thin_solid", thin_solid_table(&cases));
 }
