@@ -4,11 +4,12 @@
 //! cargo build --release -p hmem-solver --example profile
 //! valgrind --tool=callgrind target/release/examples/profile creep    # P = 0.9 to t* = 40, tol 1e-4
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium  # 100 × (P = 0.6, qu2024 κ = 0.1, tol 1e-6)
+//! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! ```
 //!
 //! The numbers quoted in `crates/hmem-bench/README.md` come from these two runs.
 
-use hmem_physics::{MagnetModel, Material, MaxwellBranch};
+use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history};
 
 fn creep() -> Result<f64, Box<dyn std::error::Error>> {
@@ -34,12 +35,12 @@ fn creep() -> Result<f64, Box<dyn std::error::Error>> {
     Ok(h.final_point().map_or(f64::NAN, |p| p.pole_height))
 }
 
-fn one_equilibrium() -> Result<f64, Box<dyn std::error::Error>> {
+fn one_equilibrium(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
         prestretch: 1.0,
         control: Control::Pressure(0.6),
         material: Material::hyperelastic(),
-        magnet: Some(Magnet::new(MagnetModel::Qu2024, 0.1)),
+        magnet: Some(magnet),
         tolerance: 1e-6,
         output_points: 0,
     };
@@ -52,10 +53,24 @@ fn one_equilibrium() -> Result<f64, Box<dyn std::error::Error>> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let which = std::env::args().nth(1).unwrap_or_else(|| "creep".into());
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let which = args.first().cloned().unwrap_or_else(|| "creep".into());
+    // `equilibrium [MODEL [FIBRE]]`: qu2024 by default, coupling 0.1.
+    let model = match args.get(1) {
+        Some(name) => MagnetModel::from_name(name).ok_or(format!("unknown model `{name}`"))?,
+        None => MagnetModel::Qu2024,
+    };
+    let fibre = match args.get(2) {
+        Some(name) => Fibre::from_name(name).ok_or(format!("unknown fibre `{name}`"))?,
+        None => Fibre::Free,
+    };
     let height = match which.as_str() {
         "creep" => creep()?,
-        "equilibrium" => one_equilibrium()?,
+        "equilibrium" => one_equilibrium(Magnet {
+            model,
+            coupling: 0.1,
+            fibre,
+        })?,
         other => return Err(format!("unknown workload `{other}`: creep or equilibrium").into()),
     };
     println!("{which}: pole height {height:.15}");
