@@ -26,6 +26,7 @@ fn at_path(e: SolverError, program: Option<(&str, bool)>) -> IoError {
         Input::OutputPoints => "output_points".into(),
         Input::End => "time.end".into(),
         Input::OutputTime(i) => format!("time.outputs[{i}]"),
+        Input::OutputTimes => "time.outputs".into(),
         Input::TimeStep => "time.time_step".into(),
         Input::RadialSteps => "time.radial_steps".into(),
         Input::Coupling => "magnet.coupling".into(),

@@ -712,3 +712,24 @@ fn a_scene_from_a_reader_is_named_as_given() {
         "{e}"
     );
 }
+
+#[test]
+fn work_without_bound_is_refused_before_it_starts() {
+    // 2000 output times: each would keep a full state and write a file.
+    let outputs: Vec<String> = (0..2000).map(|i| format!("{}", i as f64 * 0.005)).collect();
+    assert_error(
+        &format!(
+            r#"{{"pressure": 0.6, "time": {{"end": 10, "outputs": [{}]}}}}"#,
+            outputs.join(", ")
+        ),
+        "time.outputs",
+        "at most 1000 output times, got 2000",
+    );
+    // The paper's method: each limit alone holds, their product does not.
+    assert_error(
+        r#"{"pressure": 0.6,
+            "time": {"end": 1000, "method": "paper", "time_step": 0.001, "radial_steps": 100000}}"#,
+        "time.time_step",
+        "time steps × radial steps = 1.000e11 exceeds 1e7",
+    );
+}

@@ -17,6 +17,14 @@ pub const MAX_TIME_STEPS: f64 = 1e6;
 /// Largest `radial_steps` of the paper's method.
 pub const MAX_RADIAL_STEPS: usize = 100_000;
 
+/// Largest work of the paper's method, time steps × radial steps (about a minute of RK4
+/// shots on one core; its own limits alone would accept 10¹¹).
+pub const MAX_PAPER_WORK: f64 = 1e7;
+
+/// Largest number of output times of a history (each keeps a full state in memory and
+/// writes a file; 10⁴ took 19 s and 786 MB).
+pub const MAX_OUTPUT_TIMES: usize = 1000;
+
 /// Largest number of points of an equilibrium curve.
 pub const MAX_CURVE_POINTS: usize = 100_000;
 
@@ -39,6 +47,8 @@ pub enum Input {
     End,
     /// One of the output times.
     OutputTime(usize),
+    /// The list of output times.
+    OutputTimes,
     TimeStep,
     RadialSteps,
     CurvePoints,
@@ -173,8 +183,18 @@ pub fn end_time(end: f64) -> Result<f64, SolverError> {
     }
 }
 
-/// The output times of a history, each in [0, end].
+/// The output times of a history: at most [`MAX_OUTPUT_TIMES`], each in [0, end].
 pub fn output_times(outputs: &[f64], end: f64) -> Result<(), SolverError> {
+    if outputs.len() > MAX_OUTPUT_TIMES {
+        return Err(invalid(
+            Input::OutputTimes,
+            format!(
+                "at most {MAX_OUTPUT_TIMES} output times, got {}: every output keeps a full \
+                 state and writes a file (the history itself is recorded at every step)",
+                outputs.len()
+            ),
+        ));
+    }
     match outputs.iter().position(|t| !(0.0..=end).contains(t)) {
         None => Ok(()),
         Some(i) => Err(invalid(
@@ -209,6 +229,17 @@ pub fn paper_steps(time_step: f64, radial_steps: usize, end: f64) -> Result<(), 
         return Err(invalid(
             Input::RadialSteps,
             format!("radial steps must be between 2 and {MAX_RADIAL_STEPS}, got {radial_steps}"),
+        ));
+    }
+    let work = (end / time_step).max(1.0) * radial_steps as f64;
+    if work > MAX_PAPER_WORK {
+        return Err(invalid(
+            Input::TimeStep,
+            format!(
+                "time steps × radial steps = {work:.3e} exceeds {MAX_PAPER_WORK:e} (the paper's \
+                 method would run for more than a minute): take a larger time step or fewer \
+                 radial steps"
+            ),
         ));
     }
     Ok(())

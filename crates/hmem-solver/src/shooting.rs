@@ -370,7 +370,9 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         } else {
             onset
         });
-        let steps = [0.1, 0.3, 0.6, 1.0, 1.5, 2.2, 3.0, 4.0, 5.5, 7.5, 10.0];
+        // Steps relative to the pre-stretch: the fold of a clamped membrane lies near twice it.
+        let scale = self.k();
+        let steps = [0.1, 0.3, 0.6, 1.0, 1.5, 2.2, 3.0, 4.0, 5.5, 7.5, 10.0].map(|d| d * scale);
         let mut prev: Option<(f64, f64, f64)> = None; // (λ0, P, slope)
         let mut hint = None;
         if let Some(s) = stable {

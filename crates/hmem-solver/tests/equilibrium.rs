@@ -151,3 +151,24 @@ fn negative_pressure_mirrors_the_dome() {
     assert_eq!(down.equilibrium.pole_height, -up.equilibrium.pole_height);
     assert_eq!(down.equilibrium.pole_stretch, up.equilibrium.pole_stretch);
 }
+
+/// A large pre-stretch k: the limit point is found near λ0 = 2k with P_lim ≈ 2/k (the scan
+/// for it is relative to k, up to k = 10³).
+#[test]
+fn large_prestretch_has_its_limit_point_near_twice_the_prestretch() {
+    for k in [10.0, 100.0, 1000.0] {
+        let mut p = common::hyper(k, 0.5 / k, 1e-8);
+        p.output_points = 11;
+        let r = solve(&p).unwrap();
+        let lim = r.limit;
+        assert!(
+            (lim.pole_stretch / (2.0 * k) - 1.0).abs() < 1e-4,
+            "k = {k}: {lim:?}"
+        );
+        assert!(
+            (lim.pressure * k / 2.0 - 1.0).abs() < 1e-4,
+            "k = {k}: {lim:?}"
+        );
+        assert!(r.equilibrium.pole_height > 0.0);
+    }
+}
