@@ -488,11 +488,16 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         if p == 0.0 {
             return self.state(k, 0.0, grid);
         }
-        if let Some(lim) = limit.filter(|l| p > l.pressure) {
-            return Err(SolverError::AboveLimitPressure {
-                pressure: p,
-                limit_pressure: lim.pressure,
-            });
+        if let Some(lim) = limit {
+            if self.above(p, lim) {
+                return Err(SolverError::AboveLimitPressure {
+                    pressure: p,
+                    limit_pressure: lim.pressure,
+                });
+            }
+            if p >= lim.pressure {
+                return self.state(lim.pole_stretch, p, grid);
+            }
         }
         let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
         let mut l0 = match hint.filter(|h| *h > k && *h < max) {
@@ -579,13 +584,23 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         l0
     }
 
+    /// Whether `p` is above the limit pressure beyond the tolerance it is known to. A
+    /// pressure within it of the fold (such as the limit pressure another solve reported) is
+    /// the fold state.
+    fn above(&self, p: f64, limit: &LimitPoint) -> bool {
+        p > limit.pressure * (1.0 + self.tol)
+    }
+
     /// The robust fallback of [`Self::pole_stretch_at`]: Brent between flat and fold.
     fn pole_stretch_bracketed(&self, p: f64, limit: &LimitPoint) -> Result<f64, SolverError> {
-        if p > limit.pressure {
+        if self.above(p, limit) {
             return Err(SolverError::AboveLimitPressure {
                 pressure: p,
                 limit_pressure: limit.pressure,
             });
+        }
+        if p >= limit.pressure {
+            return Ok(limit.pole_stretch);
         }
         let k = self.k();
         // The stable root lies between the flat state (the shot falls inside the ring) and

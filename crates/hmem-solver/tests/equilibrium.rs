@@ -172,3 +172,33 @@ fn large_prestretch_has_its_limit_point_near_twice_the_prestretch() {
         assert!(r.equilibrium.pole_height > 0.0);
     }
 }
+
+/// The limit pressure a solve reports is itself a pressure the solver accepts (the fold
+/// state, within the tolerance), whichever way it is asked for.
+#[test]
+fn the_reported_limit_pressure_is_accepted_as_a_pressure() {
+    for model in [None, Some(MagnetModel::Qu2024), Some(MagnetModel::Yan2023)] {
+        let mut p = hyper(1.0, 0.6, 1e-8);
+        if let Some(m) = model {
+            p = with_magnet(p, m, 0.1);
+        }
+        let lim = solve(&p).unwrap().limit;
+        p.control = Control::Pressure(lim.pressure);
+        let at = solve(&p).unwrap_or_else(|e| panic!("{model:?}: {e}"));
+        assert!(
+            (at.equilibrium.pole_stretch - lim.pole_stretch).abs() < 1e-3,
+            "{model:?}"
+        );
+        let eq = hmem_solver::equilibrium(&p, None).unwrap_or_else(|e| panic!("{model:?}: {e}"));
+        assert!(
+            (eq.pole_stretch - lim.pole_stretch).abs() < 1e-3,
+            "{model:?}"
+        );
+        // Beyond the tolerance it is refused, with both values in the error.
+        p.control = Control::Pressure(lim.pressure * (1.0 + 1e-4));
+        assert!(matches!(
+            solve(&p),
+            Err(hmem_solver::SolverError::AboveLimitPressure { .. })
+        ));
+    }
+}
