@@ -7,7 +7,7 @@
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! ```
 //!
-//! The numbers quoted in `crates/hmem-bench/README.md` come from these two runs.
+//! `crates/hmem-bench/README.md` ("Fixed workloads under callgrind") lists their counts.
 
 use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history};
