@@ -279,6 +279,13 @@ fn describe_history(h: &HistoryOutcome) -> String {
         hist.stats.steps, hist.stats.rejected, hist.stats.equilibria, hist.stats.radial_nodes
     );
     match (&hist.instability, hist.final_point()) {
+        (Some(Instability { state: Some(_), .. }), _) if h.initial.is_none() => format!(
+            "instability at t = 0: the pressure P(0) = {} is above the limit pressure {:.6} of \
+             the unrelaxed membrane, so no equilibrium exists at t = 0 (the fold state is \
+             written); {work}",
+            h.spec.pressure.value(0.0),
+            h.initial_limit.pressure
+        ),
         (Some(Instability { state: None, .. }), _) => format!(
             "instability at t = 0: no equilibrium under P = {} (limit pressure {:.6}); {work}",
             h.spec.pressure.value(0.0),

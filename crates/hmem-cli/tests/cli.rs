@@ -456,6 +456,13 @@ fn creep_above_the_limit_pressure_is_unstable_at_once() {
     assert!(s["limit_pressure"].as_f64().unwrap() < 2.5);
     let o = hmem(&["run", "p25.json", "--out", "o"], dir.path());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // The summary line says why, with both values.
+    let err = stderr(&o);
+    assert!(
+        err.contains("P(0) = 2.5 is above the limit pressure 1.879")
+            && err.contains("no equilibrium exists at t = 0"),
+        "{err}"
+    );
     assert_eq!(
         entries(&dir.path().join("o")),
         ["fields_instability.csv", "history.csv", "result.json"]

@@ -15,7 +15,7 @@ use crate::method::Method;
 use crate::paper::PaperProcedure;
 use crate::program::Program;
 use crate::rk::Stats;
-use crate::rules::{self, Input};
+use crate::rules::{self, Input, MAX_TOLERANCE};
 use crate::shooting::{Shooting, uniform_grid};
 use crate::solution::{Equilibrium, LimitPoint};
 
@@ -42,7 +42,8 @@ pub struct Problem {
 
 /// How the error estimate was obtained.
 pub const ERROR_METHOD: &str = "second resolution: the same solve at a 10x looser tolerance; the estimate is the largest \
-     relative change of pole stretch, pole height, volume and limit pressure (conservative)";
+     relative change of pole stretch, pole height, volume and limit pressure (conservative); \
+     above tolerance 0.01, twice the change against a 10x tighter solve";
 
 /// The solution of a [`Problem`].
 #[derive(Clone, Debug, PartialEq)]
@@ -321,8 +322,17 @@ fn solve_at<M: MagnetTerm>(
 fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Report, SolverError> {
     let grid = uniform_grid(problem.output_points);
     let (eq, limit, mut stats) = solve_at(problem, m, problem.tolerance, &grid)?;
-    let loose = (10.0 * problem.tolerance).min(0.1);
-    let (eq2, limit2, stats2) = solve_at(problem, m, loose, &[1.0])?;
+    // Above 0.01 a 10x looser solve would break the tolerance rule: the comparison is then
+    // with a 10x tighter one. Its own error is at most a quarter of the reported one's (the
+    // error is of first order in the tolerance, order ≥ 0.6 as the tests measure), so twice
+    // the change bounds the reported error.
+    let tol = problem.tolerance;
+    let (other, factor) = if 10.0 * tol <= MAX_TOLERANCE {
+        (10.0 * tol, 1.0)
+    } else {
+        (0.1 * tol, 2.0)
+    };
+    let (eq2, limit2, stats2) = solve_at(problem, m, other, &[1.0])?;
     stats += stats2;
     let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(1e-300);
     let error_estimate = [
@@ -333,7 +343,8 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
     ]
     .into_iter()
     .filter(|e| e.is_finite())
-    .fold(0.0, f64::max);
+    .fold(0.0, f64::max)
+        * factor;
     Ok(Report {
         wrinkled: eq.fields.wrinkled(),
         equilibrium: eq,

@@ -202,3 +202,30 @@ fn the_reported_limit_pressure_is_accepted_as_a_pressure() {
         ));
     }
 }
+
+/// At the loosest tolerances the error estimate is not clamped to zero: it bounds the true
+/// error (against a tolerance-1e-11 reference) from 0.1 to 0.01.
+#[test]
+fn the_error_estimate_bounds_the_error_at_loose_tolerances() {
+    let reference = solve(&hyper(1.0, 0.9, 1e-11)).unwrap();
+    for tol in [0.1, 0.05, 0.02, 0.01] {
+        let r = solve(&hyper(1.0, 0.9, tol)).unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        let error = [
+            rel(r.equilibrium.pole_height, reference.equilibrium.pole_height),
+            rel(
+                r.equilibrium.pole_stretch,
+                reference.equilibrium.pole_stretch,
+            ),
+            rel(r.limit.pressure, reference.limit.pressure),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        assert!(r.error_estimate > 0.0, "tol {tol}");
+        assert!(
+            r.error_estimate >= error,
+            "tol {tol}: estimate {} < error {error}",
+            r.error_estimate
+        );
+    }
+}
