@@ -5,8 +5,8 @@
 //! - every Rust file under `crates/` and `xtask/` (library and binary modules, test, bench
 //!   and example crates) starts with a `//!` doc comment;
 //! - no issue numbers in code, comments, docs or CI (`.rs`, `.md`, `.py`, `.sh`, `.toml`,
-//!   `.ci/run`): nothing matching `(?i)\bissues? #?[0-9]+` or `(?i)\bthis issue\b`; say what
-//!   is meant instead;
+//!   `.ci/run`): no tracker reference by number and no "the current one" by demonstrative
+//!   (the exact patterns are in `cites_an_issue`); say what is meant instead;
 //! - no path outside the repository in any text file: the repository stands on its own.
 //!
 //! The files are those git knows (tracked, and untracked but not ignored, so that a new file
@@ -124,7 +124,9 @@ fn is_word(b: u8) -> bool {
     b.is_ascii_alphanumeric() || b == b'_' || b >= 0x80
 }
 
-/// Whether `line` matches `(?i)\bissues? #?[0-9]+` or `(?i)\bthis issue\b`.
+/// Whether `line` cites a tracker entry: the word (singular or plural, any case, at a word
+/// start), one space, an optional `#` and a digit; or the demonstrative "this" before the
+/// word, as whole words.
 fn cites_an_issue(line: &str) -> bool {
     let lower = line.to_ascii_lowercase();
     let s = lower.as_bytes();
