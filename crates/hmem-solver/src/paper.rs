@@ -81,17 +81,16 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
         let n = self.radial_steps;
         let w = self.problem.width();
         let h = 1.0 / n as f64;
+        let grid = GridState {
+            values: xi,
+            width: w,
+            steps: n,
+        };
         let mut buf = vec![1.0; w];
         let mut last = l0;
         let pole = m.energy(&Stretch::equibiaxial(l0), &xi[..w]);
         let mut rhs = |x: f64, y: &[f64; 4], buf: &mut [f64]| -> Option<([f64; 4], Local)> {
-            // Linear interpolation of ξ between nodes.
-            let u = (x / h).min(n as f64);
-            let j = (u.floor() as usize).min(n - 1);
-            let f = u - j as f64;
-            for c in 0..w {
-                buf[c] = (1.0 - f) * xi[j * w + c] + f * xi[(j + 1) * w + c];
-            }
+            grid.at(x, buf);
             let r = y[0];
             if !(r > 0.0) {
                 return None;
@@ -378,9 +377,11 @@ impl InternalState for GridState<'_> {
         self.width
     }
 
+    #[inline]
     fn at(&self, radius: f64, xi: &mut [f64]) {
         let n = self.steps;
-        let u = (radius * n as f64).clamp(0.0, n as f64);
+        let h = 1.0 / n as f64;
+        let u = (radius / h).clamp(0.0, n as f64);
         let j = (u.floor() as usize).min(n - 1);
         let f = u - j as f64;
         let w = self.width;
