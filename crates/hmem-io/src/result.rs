@@ -10,10 +10,10 @@
 use std::path::{Path, PathBuf};
 
 use hmem_solver::ERROR_METHOD;
-use hmem_solver::WRINKLED_NAME;
 use hmem_solver::{
     Curve, Equilibrium, Fields, History, HistoryOutcome, LimitPoint, Method, Outcome, Report,
 };
+use hmem_solver::{Wrinkling, ZONE_NAMES};
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
@@ -42,6 +42,9 @@ pub struct Summary {
     pub limit_pole_height: f64,
     pub limit_volume: f64,
     pub wrinkled: Option<Vec<[f64; 2]>>,
+    pub slack: Option<Vec<[f64; 2]>>,
+    /// `flagged` or `relaxed` (docs/model.md §6).
+    pub wrinkling: &'static str,
     pub error_estimate: Option<f64>,
     pub error_method: &'static str,
     pub stats: Option<SolveStats>,
@@ -118,6 +121,8 @@ impl Summary {
             limit_pole_height: lim.pole_height,
             limit_volume: lim.volume,
             wrinkled: Some(report.wrinkled.clone()),
+            slack: Some(report.slack.clone()),
+            wrinkling: wrinkling_name(scene),
             error_estimate: Some(report.error_estimate),
             error_method: ERROR_METHOD,
             stats: Some(SolveStats {
@@ -148,6 +153,8 @@ impl Summary {
                     limit_pole_height: lim.pole_height,
                     limit_volume: lim.volume,
                     wrinkled: None,
+                    slack: None,
+                    wrinkling: wrinkling_name(scene),
                     error_estimate: None,
                     error_method: ERROR_METHOD,
                     stats: None,
@@ -295,16 +302,28 @@ fn snapshot_name(outputs: &[f64], t: f64) -> String {
     csv_number(nearest)
 }
 
+/// The name of the scene's (validated) treatment of compression.
+fn wrinkling_name(scene: &Scene) -> &'static str {
+    scene
+        .wrinkling
+        .as_deref()
+        .and_then(Wrinkling::from_name)
+        .unwrap_or_default()
+        .name()
+}
+
 /// `result.json`'s `history`: one array per column of [`History::columns`], then the
-/// wrinkled intervals of each step.
+/// wrinkled and slack intervals of each step.
 fn history_json(h: &History) -> Value {
     let mut map: Map<String, Value> = h
         .columns()
         .into_iter()
         .map(|(name, values)| (name, json!(values)))
         .collect();
-    let wrinkled: Vec<_> = h.points.iter().map(|q| q.wrinkled.clone()).collect();
-    map.insert(WRINKLED_NAME.into(), json!(wrinkled));
+    for (z, name) in ZONE_NAMES.iter().enumerate() {
+        let zones: Vec<_> = h.points.iter().map(|q| q.zones()[z]).collect();
+        map.insert(name.to_string(), json!(zones));
+    }
     Value::Object(map)
 }
 
@@ -312,30 +331,32 @@ fn history_json(h: &History) -> Value {
 fn snapshot_json(time: f64, eq: &Equilibrium) -> Value {
     let mut v = json!(state_summary(time, eq));
     if let Value::Object(map) = &mut v {
-        map.insert(WRINKLED_NAME.into(), json!(eq.fields.wrinkled()));
+        map.insert(ZONE_NAMES[0].into(), json!(eq.fields.wrinkled()));
+        map.insert(ZONE_NAMES[1].into(), json!(eq.fields.slack()));
         map.insert("fields".into(), fields_json(&eq.fields));
     }
     v
 }
 
 /// `history.csv`: one row per accepted step with the columns of [`History::columns`] (an
-/// empty cell where the method computes no value), then the wrinkled intervals as `R0:R1`
-/// joined by `;` (empty when there are none).
+/// empty cell where the method computes no value), then the wrinkled and slack intervals,
+/// each as `R0:R1` joined by `;` (empty when there are none).
 fn history_csv(h: &History) -> String {
     let columns = h.columns();
     let mut header: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
-    header.push(WRINKLED_NAME);
+    header.extend(ZONE_NAMES);
     let rows = h.points.iter().enumerate().map(|(i, q)| {
         let mut row: Vec<String> = columns
             .iter()
             .map(|(_, v)| v[i].map_or(String::new(), csv_number))
             .collect();
-        let intervals: Vec<String> = q
-            .wrinkled
-            .iter()
-            .map(|[a, b]| format!("{}:{}", csv_number(*a), csv_number(*b)))
-            .collect();
-        row.push(intervals.join(";"));
+        for zones in q.zones() {
+            let intervals: Vec<String> = zones
+                .iter()
+                .map(|[a, b]| format!("{}:{}", csv_number(*a), csv_number(*b)))
+                .collect();
+            row.push(intervals.join(";"));
+        }
         row
     });
     rows_text(&header, rows)

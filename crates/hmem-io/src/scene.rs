@@ -33,6 +33,10 @@ pub struct Scene {
     /// Points of the output grid in R, pole and rim included.
     #[serde(default = "default_output_points")]
     pub output_points: usize,
+    /// `flagged` (default: the paper's model, σ2 < 0 reported) or `relaxed` (tension-field
+    /// theory); checked in validation so the error can list them.
+    #[serde(default)]
+    pub wrinkling: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]

@@ -2,7 +2,7 @@
 //! for a scene with `time`, a [`HistorySpec`] (together a [`Job`]).
 //! Every error names the JSON path of the field at fault (docs/scene.md lists the rules).
 
-use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, PhysicsError};
+use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, PhysicsError, Wrinkling};
 use hmem_solver::rules::{self, Input};
 use hmem_solver::{Control, HistorySpec, Job, Magnet, Method, Problem, Program, SolverError};
 
@@ -30,6 +30,7 @@ fn at_path(e: SolverError, program: Option<(&str, bool)>) -> IoError {
         Input::TimeStep => "time.time_step".into(),
         Input::RadialSteps => "time.radial_steps".into(),
         Input::Coupling => "magnet.coupling".into(),
+        Input::Wrinkling => "wrinkling".into(),
         Input::CurvePoints | Input::Overshoot => String::new(),
         Input::Program => program.map_or(String::new(), |(p, _)| p.to_string()),
         Input::ProgramPoint { index, part } => match program {
@@ -67,6 +68,7 @@ impl Scene {
         rules::tolerance(tolerance).map_err(|e| at_path(e, None))?;
         rules::output_points(self.output_points).map_err(|e| at_path(e, None))?;
         let material = material(self.material.as_ref())?;
+        let wrinkling = wrinkling(self.wrinkling.as_deref())?;
         let (magnet, coupling) = match &self.magnet {
             Some(spec) => {
                 let (magnet, coupling) = magnet(spec, self.material.as_ref(), has_time)?;
@@ -77,6 +79,9 @@ impl Scene {
         let history = match &self.time {
             Some(time) => {
                 let (end, outputs, method) = check_time(time)?;
+                if matches!(method, Method::Paper { .. }) {
+                    rules::paper_wrinkling(wrinkling).map_err(|e| at_path(e, None))?;
+                }
                 if self.pole_stretch.is_some() {
                     return Err(IoError::scene(
                         "pole_stretch",
@@ -118,6 +123,7 @@ impl Scene {
                 magnet,
                 tolerance,
                 output_points: self.output_points,
+                wrinkling,
             },
             history,
         })
@@ -308,6 +314,23 @@ fn magnet(
         },
         None,
     ))
+}
+
+/// The treatment of compression of `wrinkling` (default `flagged`, the paper's model).
+fn wrinkling(name: Option<&str>) -> Result<Wrinkling, IoError> {
+    let Some(name) = name else {
+        return Ok(Wrinkling::default());
+    };
+    Wrinkling::from_name(name).ok_or_else(|| {
+        let names: Vec<String> = Wrinkling::NAMES.iter().map(|n| format!("`{n}`")).collect();
+        IoError::scene(
+            "wrinkling",
+            format!(
+                "unknown wrinkling `{name}`; expected one of {}",
+                names.join(", ")
+            ),
+        )
+    })
 }
 
 /// The fibre of `magnet.fibre` (default `free`; `qu2024` accepts either, without effect).

@@ -11,7 +11,9 @@
 //!   (and the dashpot shear s when the fibre shears);
 //! - [`magnet`]: the magnetic energy, one of three named models, with the through-thickness
 //!   fibre free to shear or held normal;
-//! - [`fibre`]: the elastic energy of the fibre shear and the minimisation over it.
+//! - [`fibre`]: the elastic energy of the fibre shear and the minimisation over it;
+//! - [`tension_field`]: the relaxed energy of a membrane that wrinkles instead of carrying
+//!   compression.
 //!
 //! [`Membrane`] sums them. It is generic over the magnet term so that a scene with no field
 //! compiles to code with no magnetic arithmetic in it.
@@ -27,6 +29,7 @@ pub mod magnet;
 pub mod membrane;
 pub mod spring;
 pub mod stretch;
+pub mod tension_field;
 
 pub use branch::MaxwellBranch;
 pub use derivs::EnergyDerivs;
@@ -39,3 +42,4 @@ pub use magnet::{
 pub use membrane::{Material, Membrane};
 pub use spring::Spring;
 pub use stretch::Stretch;
+pub use tension_field::{Relaxation, TensionState, Wrinkling};

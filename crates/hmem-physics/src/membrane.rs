@@ -7,6 +7,7 @@ use crate::fibre::ShearState;
 use crate::magnet::MagnetTerm;
 use crate::spring::Spring;
 use crate::stretch::Stretch;
+use crate::tension_field::{Relaxation, TensionState, Wrinkling, relax};
 
 /// The viscoelastic material: a spring of modulus `ga = 1 − Σ gb` in parallel with
 /// Maxwell branches (docs/model.md §3; the paper uses one branch with gb = 1/2).
@@ -72,16 +73,28 @@ impl Material {
     }
 }
 
-/// Energy density `W(λ1, λ2, φ; ξ)` of the membrane with magnet term `M`.
+/// Energy density `W(λ1, λ2, φ; ξ)` of the membrane with magnet term `M`, relaxed where
+/// it would be compressive if `wrinkling` says so (docs/model.md §6).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Membrane<M: MagnetTerm> {
     pub material: Material,
     pub magnet: M,
+    pub wrinkling: Wrinkling,
 }
 
 impl<M: MagnetTerm> Membrane<M> {
+    /// The membrane of the paper's model (wrinkles flagged, the energy not relaxed).
     pub fn new(material: Material, magnet: M) -> Self {
-        Self { material, magnet }
+        Self {
+            material,
+            magnet,
+            wrinkling: Wrinkling::Flagged,
+        }
+    }
+
+    /// The same membrane with another treatment of compression.
+    pub fn with_wrinkling(self, wrinkling: Wrinkling) -> Self {
+        Self { wrinkling, ..self }
     }
 
     /// Internal variables per branch: (ξ1, ξ2), and the dashpot shear when the magnet
@@ -132,7 +145,8 @@ impl<M: MagnetTerm> Membrane<M> {
     /// the fibre stays normal, NaN if the minimisation fails.
     pub fn fibre_shear(&self, s: &Stretch, xi: &[f64]) -> f64 {
         if M::SHEARS {
-            self.magnet.free_fibre_shear(s, &self.shear_state(xi))
+            let s = self.material_stretch(s, xi);
+            self.magnet.free_fibre_shear(&s, &self.shear_state(xi))
         } else {
             0.0
         }
@@ -142,18 +156,62 @@ impl<M: MagnetTerm> Membrane<M> {
     /// shear that minimises the energy); 0 when the fibre stays normal.
     pub fn fibre_tilt(&self, s: &Stretch, xi: &[f64]) -> f64 {
         if M::SHEARS {
-            (self.fibre_shear(s, xi) / s.l3()).atan()
+            let material = self.material_stretch(s, xi);
+            (self.fibre_shear(s, xi) / material.l3()).atan()
         } else {
             0.0
         }
     }
 
-    /// `W` and its derivatives; `xi` holds (ξ1, ξ2) of each branch in order (empty for a
-    /// hyperelastic material), and the dashpot shear s after them when the magnet shears the
-    /// fibre. For a shearing magnet `W` is the minimum over the fibre shear (docs/model.md §3,
-    /// free fibre), all NaN if that minimisation fails.
+    /// `W` and its derivatives, relaxed by tension-field theory where the membrane wrinkles
+    /// if [`Self::wrinkling`] is [`Wrinkling::Relaxed`] (docs/model.md §6), otherwise
+    /// [`Self::energy_unrelaxed`].
     #[inline]
     pub fn energy(&self, s: &Stretch, xi: &[f64]) -> EnergyDerivs {
+        let d = self.energy_unrelaxed(s, xi);
+        if self.wrinkling == Wrinkling::Relaxed && (d.d1 < 0.0 || d.d2 < 0.0) {
+            return relax(|s| self.energy_unrelaxed(s, xi), s, d).energy;
+        }
+        d
+    }
+
+    /// The energy at the geometric stretch `s` with the state of the material point: with
+    /// [`Wrinkling::Relaxed`] the relaxed energy and the material stretch; with
+    /// [`Wrinkling::Flagged`] the energy at `s`, and the state the signs of its stresses
+    /// give (the material stretch is then `s` itself, as the paper's model assumes).
+    pub fn relaxation(&self, s: &Stretch, xi: &[f64]) -> Relaxation {
+        let d = self.energy_unrelaxed(s, xi);
+        match self.wrinkling {
+            Wrinkling::Relaxed => relax(|s| self.energy_unrelaxed(s, xi), s, d),
+            Wrinkling::Flagged => Relaxation {
+                energy: d,
+                material: *s,
+                state: match (d.d1 < 0.0, d.d2 < 0.0) {
+                    (false, false) => TensionState::Taut,
+                    (false, true) => TensionState::Wrinkled,
+                    (true, false) => TensionState::MeridionalWrinkled,
+                    (true, true) => TensionState::Slack,
+                },
+            },
+        }
+    }
+
+    /// The stretch the material has at geometric stretch `s`: `s` itself unless the
+    /// energy is relaxed and the point wrinkled or slack there.
+    #[inline]
+    fn material_stretch(&self, s: &Stretch, xi: &[f64]) -> Stretch {
+        match self.wrinkling {
+            Wrinkling::Flagged => *s,
+            Wrinkling::Relaxed => self.relaxation(s, xi).material,
+        }
+    }
+
+    /// `W` and its derivatives at the stretch `s` itself (not relaxed); `xi` holds (ξ1, ξ2)
+    /// of each branch in order (empty for a hyperelastic material), and the dashpot shear s
+    /// after them when the magnet shears the fibre. For a shearing magnet `W` is the minimum
+    /// over the fibre shear (docs/model.md §3, free fibre), all NaN if that minimisation fails.
+    #[inline]
+    pub fn energy_unrelaxed(&self, s: &Stretch, xi: &[f64]) -> EnergyDerivs {
         let mut d = self.material.spring.energy(s);
         if M::SHEARS {
             let mut shear = ShearState::spring(self.material.spring.modulus);
@@ -172,8 +230,11 @@ impl<M: MagnetTerm> Membrane<M> {
     }
 
     /// `dξ/dt` of every branch at one material point (docs/model.md §5), written into `rate`;
-    /// with a shearing magnet also ds/dt, at the fibre shear that minimises the energy.
+    /// with a shearing magnet also ds/dt, at the fibre shear that minimises the energy. The
+    /// dashpots follow the material stretch (docs/model.md §6: at a wrinkled point the
+    /// natural width, not r/R).
     pub fn internal_rate(&self, s: &Stretch, xi: &[f64], rate: &mut [f64]) {
+        let s = &self.material_stretch(s, xi);
         if M::SHEARS {
             let gamma = self.fibre_shear(s, xi);
             for ((b, x), r) in self
@@ -200,8 +261,10 @@ impl<M: MagnetTerm> Membrane<M> {
         }
     }
 
-    /// Total dissipation rate of all branches at one material point.
+    /// Total dissipation rate of all branches at one material point (at its material
+    /// stretch, as [`Self::internal_rate`]).
     pub fn dissipation_rate(&self, s: &Stretch, xi: &[f64]) -> f64 {
+        let s = &self.material_stretch(s, xi);
         if M::SHEARS {
             let gamma = self.fibre_shear(s, xi);
             return self

@@ -14,6 +14,7 @@ use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program, equili
 
 fn creep() -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
+        wrinkling: Default::default(),
         prestretch: 1.0,
         control: Control::Pressure(0.9),
         material: Material::with_branches(vec![MaxwellBranch {
@@ -37,6 +38,7 @@ fn creep() -> Result<f64, Box<dyn std::error::Error>> {
 
 fn one_equilibrium(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
+        wrinkling: Default::default(),
         prestretch: 1.0,
         control: Control::Pressure(0.6),
         material: Material::hyperelastic(),

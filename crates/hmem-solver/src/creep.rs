@@ -25,7 +25,7 @@ mod ramp;
 
 use std::cell::Cell;
 
-use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
+use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
@@ -81,21 +81,9 @@ struct Stage {
 const EQUILIBRIUM_TOL: f64 = 0.1;
 
 impl<'a, M: MagnetTerm> Adaptive<'a, M> {
-    pub(crate) fn new(
-        prestretch: f64,
-        material: &'a Material,
-        magnet: M,
-        spec: &'a HistorySpec,
-        tol: f64,
-        grid: &'a [f64],
-    ) -> Self {
+    pub(crate) fn new(problem: HistoryProblem<'a, M>, tol: f64, grid: &'a [f64]) -> Self {
         Self {
-            problem: HistoryProblem {
-                prestretch,
-                material,
-                magnet,
-                spec,
-            },
+            problem,
             tol,
             grid,
             fold_jacobian: Cell::default(),

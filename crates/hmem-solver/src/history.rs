@@ -52,8 +52,10 @@ pub struct HistoryPoint {
     /// Limit pressure of the current branch (ξ frozen); `None` for a method that does not
     /// compute it (the paper's).
     pub limit_pressure: Option<f64>,
-    /// Intervals of R with negative hoop stress σ2.
+    /// Intervals of R that wrinkle across the hoop ([`crate::Fields::wrinkled`]).
     pub wrinkled: Vec<[f64; 2]>,
+    /// Intervals of R with no tension ([`crate::Fields::slack`]).
+    pub slack: Vec<[f64; 2]>,
     /// The smallest branch dissipation rate over the output grid (≥ 0 by the second law);
     /// `None` for a method that does not compute it (the paper's).
     pub min_dissipation_rate: Option<f64>,
@@ -62,10 +64,17 @@ pub struct HistoryPoint {
     pub pole_xi: Vec<f64>,
 }
 
+impl HistoryPoint {
+    /// The zone intervals of the step, in the order of [`ZONE_NAMES`].
+    pub fn zones(&self) -> [&[[f64; 2]]; 2] {
+        [&self.wrinkled, &self.slack]
+    }
+}
+
 /// Names of the numeric columns of a history, in output order, before the internal
-/// variables at the pole (`pole_` + their names in the fields) and the wrinkled intervals
-/// (`wrinkled`). Every writer
-/// takes its names from [`History::columns`].
+/// variables at the pole (`pole_` + their names in the fields) and the intervals of the
+/// wrinkled and slack zones ([`ZONE_NAMES`]). Every writer takes its names from
+/// [`History::columns`].
 pub const HISTORY_NAMES: [&str; 7] = [
     "time",
     "pressure",
@@ -78,6 +87,9 @@ pub const HISTORY_NAMES: [&str; 7] = [
 
 /// The name of the column of wrinkled intervals.
 pub const WRINKLED_NAME: &str = "wrinkled";
+
+/// The names of the columns of zone intervals, in output order: wrinkled, slack.
+pub const ZONE_NAMES: [&str; 2] = [WRINKLED_NAME, "slack"];
 
 /// The state where equilibrium is lost.
 #[derive(Clone, Debug, PartialEq)]
@@ -146,6 +158,7 @@ impl History {
             volume: eq.volume,
             limit_pressure,
             wrinkled: eq.fields.wrinkled(),
+            slack: eq.fields.slack(),
             min_dissipation_rate,
             pole_xi: eq
                 .fields

@@ -40,8 +40,10 @@ mod study;
 mod sweep;
 
 pub use error::{ErrorKind, SolverError};
-pub use history::{History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME};
-pub use hmem_physics::Magnet;
+pub use history::{
+    History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME, ZONE_NAMES,
+};
+pub use hmem_physics::{Magnet, Wrinkling};
 pub use internal::{InternalState, Unrelaxed};
 pub use meridian::{Meridian, RimState};
 pub use method::Method;
@@ -52,6 +54,6 @@ pub use problem::{
 pub use program::Program;
 pub use rk::Stats;
 pub use shooting::{Shooting, uniform_grid};
-pub use solution::{Equilibrium, FIBRE_TILT_NAME, FIELD_NAMES, Fields, LimitPoint};
+pub use solution::{Equilibrium, FIBRE_TILT_NAME, FIELD_NAMES, Fields, LimitPoint, TENSION_NAMES};
 pub use study::{HistoryOutcome, Job, Outcome};
 pub use sweep::{SweepPoint, SweepState, sweep};

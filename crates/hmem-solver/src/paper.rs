@@ -13,7 +13,7 @@
 //! the paper's λ1-form (which needs dξ/dR by differences). A root with ∂r(1)/∂λ0 ≤ 0 (the
 //! unstable branch) counts as a failure, so the method cannot jump branches silently.
 
-use hmem_physics::{MagnetTerm, Material, Membrane, Stretch};
+use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
@@ -43,21 +43,13 @@ const POLE_START: f64 = 1e-8;
 
 impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
     pub(crate) fn new(
-        prestretch: f64,
-        material: &'a Material,
-        magnet: M,
-        spec: &'a HistorySpec,
+        problem: HistoryProblem<'a, M>,
         time_step: f64,
         radial_steps: usize,
         tol: f64,
     ) -> Self {
         Self {
-            problem: HistoryProblem {
-                prestretch,
-                material,
-                magnet,
-                spec,
-            },
+            problem,
             time_step,
             radial_steps,
             tol,

@@ -4,7 +4,9 @@
 //! ([`hmem_physics::visit_magnet`]), so a scene with no field runs no magnetic code and a
 //! hyperelastic one carries no internal variables.
 
-use hmem_physics::{Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, visit_magnet};
+use hmem_physics::{
+    Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
+};
 
 use crate::creep::Adaptive;
 use crate::error::SolverError;
@@ -18,6 +20,7 @@ use crate::rk::Stats;
 use crate::rules::{self, Input, MAX_TOLERANCE};
 use crate::shooting::{Shooting, uniform_grid};
 use crate::solution::{Equilibrium, LimitPoint};
+use crate::stepper::HistoryProblem;
 
 /// What is prescribed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +41,9 @@ pub struct Problem {
     pub tolerance: f64,
     /// Number of points of the output grid in R (pole and rim included).
     pub output_points: usize,
+    /// Whether a compressive stress is flagged or relaxed by tension-field theory
+    /// (docs/model.md §6).
+    pub wrinkling: Wrinkling,
 }
 
 /// How the error estimate was obtained.
@@ -50,8 +56,11 @@ pub const ERROR_METHOD: &str = "second resolution: the same solve at a 10x loose
 pub struct Report {
     pub equilibrium: Equilibrium,
     pub limit: LimitPoint,
-    /// Intervals of R with negative hoop stress σ2 (wrinkling, docs/model.md §6).
+    /// Intervals of R that wrinkle across the hoop direction: where σ2 < 0 if wrinkles
+    /// are flagged, in the wrinkled state if they are relaxed (docs/model.md §6).
     pub wrinkled: Vec<[f64; 2]>,
+    /// Intervals of R with no tension at all (docs/model.md §6).
+    pub slack: Vec<[f64; 2]>,
     /// Estimated relative error of the reported scalars (see [`ERROR_METHOD`]).
     pub error_estimate: f64,
     pub stats: Stats,
@@ -116,7 +125,22 @@ fn typed(problem: &Problem) -> Box<dyn TypedSolver> {
 
 impl<M: MagnetTerm> ForMagnet<M> {
     fn membrane(&self, problem: &Problem) -> Membrane<M> {
-        Membrane::new(problem.material.clone(), self.0)
+        Membrane::new(problem.material.clone(), self.0).with_wrinkling(problem.wrinkling)
+    }
+
+    /// The history problem of `problem` under `spec`.
+    fn history_problem<'a>(
+        &self,
+        problem: &'a Problem,
+        spec: &'a HistorySpec,
+    ) -> HistoryProblem<'a, M> {
+        HistoryProblem {
+            prestretch: problem.prestretch,
+            material: &problem.material,
+            magnet: self.0,
+            wrinkling: problem.wrinkling,
+            spec,
+        }
     }
 }
 
@@ -158,6 +182,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             });
         };
         rules::paper_steps(1.0, radial_steps, 0.0)?;
+        rules::paper_wrinkling(problem.wrinkling)?;
         let spec = HistorySpec {
             end: 0.0,
             outputs: Vec::new(),
@@ -169,10 +194,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             },
         };
         let eq = PaperProcedure::new(
-            problem.prestretch,
-            &problem.material,
-            self.0,
-            &spec,
+            self.history_problem(problem, &spec),
             1.0,
             radial_steps,
             problem.tolerance,
@@ -192,11 +214,9 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             radial_steps,
         } = spec.method
         {
+            rules::paper_wrinkling(problem.wrinkling)?;
             return PaperProcedure::new(
-                problem.prestretch,
-                &problem.material,
-                self.0,
-                spec,
+                self.history_problem(problem, spec),
                 time_step,
                 radial_steps,
                 problem.tolerance,
@@ -205,10 +225,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         }
         let grid = uniform_grid(problem.output_points);
         Adaptive::new(
-            problem.prestretch,
-            &problem.material,
-            self.0,
-            spec,
+            self.history_problem(problem, spec),
             problem.tolerance,
             &grid,
         )
@@ -347,6 +364,7 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
         * factor;
     Ok(Report {
         wrinkled: eq.fields.wrinkled(),
+        slack: eq.fields.slack(),
         equilibrium: eq,
         limit,
         error_estimate,

@@ -2,6 +2,8 @@
 //! an input (so that a library caller gets the same answer as a scene file), and hmem-io
 //! gives each error the JSON path of the field at fault from its [`Input`] tag.
 
+use hmem_physics::Wrinkling;
+
 use crate::error::SolverError;
 use crate::program::Program;
 
@@ -55,6 +57,8 @@ pub enum Input {
     Overshoot,
     /// The magnet's coupling.
     Coupling,
+    /// The treatment of compression (`wrinkling`).
+    Wrinkling,
 }
 
 fn invalid(input: Input, message: String) -> SolverError {
@@ -203,6 +207,20 @@ pub fn output_times(outputs: &[f64], end: f64) -> Result<(), SolverError> {
                 "output time must be in [0, {end}] (the end time), got {}",
                 outputs[i]
             ),
+        )),
+    }
+}
+
+/// The paper's procedure solves the paper's model: its fixed-grid RK4 has no place for the
+/// zone boundaries of the relaxed energy (docs/model.md §6, §8).
+pub fn paper_wrinkling(wrinkling: Wrinkling) -> Result<(), SolverError> {
+    match wrinkling {
+        Wrinkling::Flagged => Ok(()),
+        Wrinkling::Relaxed => Err(invalid(
+            Input::Wrinkling,
+            "the paper's procedure (time.method \"paper\") solves the paper's model, with \
+             wrinkles flagged; use time.method \"adaptive\" with \"wrinkling\": \"relaxed\""
+                .into(),
         )),
     }
 }

@@ -1,6 +1,6 @@
 //! An equilibrium state along the reference radius, and what is read off it.
 
-use hmem_physics::{MagnetTerm, Membrane, Stretch};
+use hmem_physics::{MagnetTerm, Membrane, Stretch, TensionState, Wrinkling};
 
 use crate::internal::InternalState;
 use crate::meridian::Recorded;
@@ -14,6 +14,12 @@ pub const FIELD_NAMES: [&str; 11] = [
 
 /// The name of the column of the fibre tilt β (present when the fibre is free).
 pub const FIBRE_TILT_NAME: &str = "fibre_tilt";
+
+/// The names of the columns of the tension state (present when wrinkles are relaxed): the
+/// state's code ([`hmem_physics::TensionState::code`]: 0 taut, 1 wrinkled across the hoop, 2
+/// across the meridian, 3 slack) and the material hoop stretch (the natural width where
+/// wrinkled, λ2 where taut).
+pub const TENSION_NAMES: [&str; 2] = ["tension_state", "lambda2_material"];
 
 /// The fields of one equilibrium on the reference radii `radius` (docs/model.md §2; stresses / G).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -39,6 +45,19 @@ pub struct Fields {
     /// The tilt β of the through-thickness fibre from the normal (rad), for a magnet that
     /// shears the fibre; empty where the fibre stays normal.
     pub fibre_tilt: Vec<f64>,
+    /// The code of the tension state at each radius ([`TENSION_NAMES`]); empty when
+    /// wrinkles are flagged.
+    pub tension_state: Vec<f64>,
+    /// The material hoop stretch at each radius; empty when wrinkles are flagged.
+    pub lambda2_material: Vec<f64>,
+    /// Whether each point wrinkles across the hoop / is slack (the zones of
+    /// [`Self::wrinkled`] and [`Self::slack`]).
+    wrinkled_at: Vec<bool>,
+    slack_at: Vec<bool>,
+    /// The hoop stress of the unrelaxed energy at the geometric stretch: negative exactly
+    /// where the hoop direction is in compression or wrinkled, and smooth on the taut side of
+    /// a zone boundary, where the boundaries are its roots.
+    hoop_indicator: Vec<f64>,
 }
 
 impl Fields {
@@ -66,8 +85,8 @@ impl Fields {
         f
     }
 
-    /// Fills the internal variables from the state the equilibrium was solved under, and
-    /// the fibre tilt where `membrane` shears the fibre.
+    /// Fills the internal variables from the state the equilibrium was solved under, the
+    /// fibre tilt where `membrane` shears the fibre, and the tension state.
     pub(crate) fn with_internal<M: MagnetTerm>(
         mut self,
         membrane: &Membrane<M>,
@@ -78,17 +97,44 @@ impl Fields {
         self.xi = vec![Vec::with_capacity(self.radius.len()); w];
         self.xi_names = membrane.internal_names();
         self.fibre_tilt.clear();
-        for (j, &radius) in self.radius.iter().enumerate() {
+        self.tension_state.clear();
+        self.lambda2_material.clear();
+        self.wrinkled_at.clear();
+        self.slack_at.clear();
+        self.hoop_indicator.clear();
+        for j in 0..self.radius.len() {
+            let radius = self.radius[j];
             state.at(radius, &mut at);
             for (column, &x) in self.xi.iter_mut().zip(&at) {
                 column.push(x);
             }
+            let s = Stretch::new(self.lambda1[j], self.lambda2[j], self.phi[j]);
             if M::SHEARS {
-                let s = Stretch::new(self.lambda1[j], self.lambda2[j], self.phi[j]);
                 self.fibre_tilt.push(membrane.fibre_tilt(&s, &at));
             }
+            self.push_tension(membrane, &s, &at);
         }
         self
+    }
+
+    /// The tension state of one point at geometric stretch `s` (docs/model.md §6).
+    fn push_tension<M: MagnetTerm>(&mut self, membrane: &Membrane<M>, s: &Stretch, xi: &[f64]) {
+        let r = membrane.relaxation(s, xi);
+        let relaxed = membrane.wrinkling == Wrinkling::Relaxed;
+        if relaxed {
+            self.tension_state.push(r.state.code());
+            self.lambda2_material.push(r.material.l2);
+        }
+        let unrelaxed = membrane.energy_unrelaxed(s, xi).d2;
+        self.hoop_indicator.push(unrelaxed);
+        let slack = r.state == TensionState::Slack;
+        self.slack_at.push(slack);
+        // Flagged, the zone is σ2 < 0 (slack points included, as the paper flags them).
+        self.wrinkled_at.push(if relaxed {
+            r.state == TensionState::Wrinkled
+        } else {
+            unrelaxed < 0.0
+        });
     }
 
     /// The columns in output order: [`FIELD_NAMES`], the fibre tilt (where the fibre is
@@ -110,12 +156,24 @@ impl Fields {
         let names = FIELD_NAMES.iter().map(|n| n.to_string());
         let tilt = (!self.fibre_tilt.is_empty())
             .then(|| (FIBRE_TILT_NAME.to_string(), &self.fibre_tilt[..]));
+        let tension = (!self.tension_state.is_empty())
+            .then(|| {
+                let names = TENSION_NAMES.iter().map(|n| n.to_string());
+                names.zip([&self.tension_state[..], &self.lambda2_material[..]])
+            })
+            .into_iter()
+            .flatten();
         let xi = self
             .xi_names
             .iter()
             .cloned()
             .zip(self.xi.iter().map(|v| &v[..]));
-        names.zip(fixed).chain(tilt).chain(xi).collect()
+        names
+            .zip(fixed)
+            .chain(tilt)
+            .chain(tension)
+            .chain(xi)
+            .collect()
     }
 
     /// Mirrors the state through the plane of the ring (z → −z, φ → −φ): the solution for −P.
@@ -132,39 +190,87 @@ impl Fields {
         self
     }
 
-    /// Intervals of R where the hoop stress σ2 is negative (wrinkling, docs/model.md §6), with ends
-    /// interpolated linearly between grid points.
+    /// Intervals of R that wrinkle across the hoop direction (docs/model.md §6): where σ2 < 0
+    /// when wrinkles are flagged, in the wrinkled state when they are relaxed. Each end is the
+    /// root of the unrelaxed hoop stress, interpolated from the taut side ([`zones`]).
     pub fn wrinkled(&self) -> Vec<[f64; 2]> {
-        let mut out = Vec::new();
-        let mut start = None;
-        let n = self.radius.len();
-        for i in 0..n {
-            let neg = self.sigma2[i] < 0.0;
-            match (neg, start) {
-                (true, None) => {
-                    start = Some(if i == 0 {
-                        self.radius[0]
-                    } else {
-                        self.crossing(i - 1, i)
-                    })
-                }
-                (false, Some(s)) => {
-                    out.push([s, self.crossing(i - 1, i)]);
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            out.push([s, self.radius[n - 1]]);
-        }
-        out
+        zones(&self.radius, &self.wrinkled_at, Some(&self.hoop_indicator))
     }
 
-    fn crossing(&self, i: usize, j: usize) -> f64 {
-        let (a, b) = (self.sigma2[i], self.sigma2[j]);
-        let (ra, rb) = (self.radius[i], self.radius[j]);
-        ra + (rb - ra) * a / (a - b)
+    /// Intervals of R with no tension at all (docs/model.md §6), ends halfway between grid
+    /// points.
+    pub fn slack(&self) -> Vec<[f64; 2]> {
+        zones(&self.radius, &self.slack_at, None)
+    }
+}
+
+/// The intervals of `radius` where `inside` holds. An end between an inside and an outside
+/// point is the root of `indicator` there (negative inside), from the quadratic through the
+/// three nearest outside points where the indicator is smooth (linear if fewer exist or the
+/// quadratic has no root in the interval), or the midpoint without an indicator.
+fn zones(radius: &[f64], inside: &[bool], indicator: Option<&[f64]>) -> Vec<[f64; 2]> {
+    let n = inside.len().min(radius.len());
+    let end = |out: usize, inn: usize| match indicator {
+        Some(g) => boundary(radius, g, out, inn),
+        None => 0.5 * (radius[out] + radius[inn]),
+    };
+    let mut out = Vec::new();
+    let mut start = None;
+    for i in 0..n {
+        match (inside[i], start) {
+            (true, None) => start = Some(if i == 0 { radius[0] } else { end(i - 1, i) }),
+            (false, Some(s)) => {
+                out.push([s, end(i, i - 1)]);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push([s, radius[n - 1]]);
+    }
+    out
+}
+
+/// The root of `g` between the outside point `out` and the inside point `inn`.
+fn boundary(radius: &[f64], g: &[f64], out: usize, inn: usize) -> f64 {
+    let (ra, rb) = (radius[out], radius[inn]);
+    let linear = ra + (rb - ra) * g[out] / (g[out] - g[inn]);
+    // The two next outside points, away from the zone.
+    let away = |k: usize| {
+        if inn > out {
+            out.checked_sub(k)
+        } else {
+            Some(out + k).filter(|&i| i < g.len())
+        }
+    };
+    let (Some(b), Some(c)) = (away(1), away(2)) else {
+        return linear;
+    };
+    if !(g[b] > 0.0 && g[c] > 0.0) {
+        return linear;
+    }
+    // Newton on the quadratic through (out, b, c), from the linear estimate.
+    let (x0, x1, x2) = (radius[out], radius[b], radius[c]);
+    let (f0, f1, f2) = (g[out], g[b], g[c]);
+    let d01 = (f1 - f0) / (x1 - x0);
+    let d12 = (f2 - f1) / (x2 - x1);
+    let d012 = (d12 - d01) / (x2 - x0);
+    let q = |x: f64| f0 + (x - x0) * (d01 + (x - x1) * d012);
+    let dq = |x: f64| d01 + (2.0 * x - x0 - x1) * d012;
+    let mut x = linear;
+    for _ in 0..20 {
+        let step = q(x) / dq(x);
+        x -= step;
+        if !(step.abs() > 1e-15 * x.abs().max(1e-300)) {
+            break;
+        }
+    }
+    let (lo, hi) = (ra.min(rb), ra.max(rb));
+    if x.is_finite() && x >= lo && x <= hi {
+        x
+    } else {
+        linear
     }
 }
 

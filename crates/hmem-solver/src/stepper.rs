@@ -12,7 +12,7 @@ mod schedule;
 
 pub(crate) use schedule::StopSchedule;
 
-use hmem_physics::{MagnetTerm, Material, Membrane};
+use hmem_physics::{MagnetTerm, Material, Membrane, Wrinkling};
 
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability, membrane_at};
@@ -24,13 +24,14 @@ pub(crate) struct HistoryProblem<'a, M: MagnetTerm> {
     pub prestretch: f64,
     pub material: &'a Material,
     pub magnet: M,
+    pub wrinkling: Wrinkling,
     pub spec: &'a HistorySpec,
 }
 
 impl<M: MagnetTerm> HistoryProblem<'_, M> {
     /// The membrane at time `t` (the magnet at the coupling of the scene's program, if any).
     pub fn membrane(&self, t: f64) -> Membrane<M> {
-        membrane_at(self.material, self.magnet, self.spec, t)
+        membrane_at(self.material, self.magnet, self.spec, t).with_wrinkling(self.wrinkling)
     }
 
     /// The number of internal variables per point ([`Membrane::n_internal`]).

@@ -31,6 +31,7 @@ fn creep(p: Problem, end: f64) -> (Problem, HistorySpec) {
     };
     (
         Problem {
+            wrinkling: Default::default(),
             material: viscous(),
             ..p
         },

@@ -16,6 +16,7 @@ fn problem() -> impl Strategy<Value = Problem> {
         -9.0..-3.0f64,
     )
         .prop_map(|(k, p, fraction, magnet, log_tol)| Problem {
+            wrinkling: Default::default(),
             prestretch: k,
             control: Control::Pressure(p),
             material: if fraction < 0.05 {
