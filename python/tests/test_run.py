@@ -84,7 +84,7 @@ def test_history_arrays():
     assert h["pole_xi1_0"][0] == 1.0 and h["pole_xi1_0"][-1] > 1.0, "the dashpot creeps"
     assert sorted(r.fields) == sorted(FIELDS + ["xi1_0", "xi2_0"])
     assert np.all(r.fields["xi1_0"] == 1.0), "unrelaxed at t = 0"
-    assert len(h["wrinkled"]) == n
+    assert len(h["wrinkled"]) == n and len(h["slack"]) == n
     assert np.all(np.diff(h["time"]) > 0)
     assert h["time"][0] == 0.0
     assert r.fields is not None and r.fields["z"].shape == (101,)

@@ -19,7 +19,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use hmem_io::{HistoryOutcome, IoError, Job, Outcome, STDIN_NAME, Scene};
-use hmem_solver::{ErrorKind, Instability, Method, Report, SolverError};
+use hmem_solver::{ErrorKind, Instability, Method, Report, SolverError, Wrinkling};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 mod figures;
@@ -112,6 +112,9 @@ fn run(command: Command) -> anyhow::Result<()> {
             }
             let (scene, job) = load(&file)?;
             let outcome = solve(&job, !summary).with_context(|| name(&file))?;
+            if let Some(warning) = wrinkle_warning(&job, &outcome) {
+                eprintln!("{warning}");
+            }
             if summary {
                 println!("{}", hmem_io::outcome_summary(&scene, &outcome));
                 return Ok(());
@@ -253,6 +256,34 @@ fn progress_bar(end: f64) -> ProgressBar {
     bar.set_style(style);
     bar.set_message(format!("t = 0 of {end}"));
     bar
+}
+
+/// With wrinkles flagged, a zone of σ2 < 0 (at t = 0 or at any step of a history) is where
+/// the paper's membrane theory carries a compression no membrane can: say so, and how to
+/// solve it (docs/model.md §6).
+fn wrinkle_warning(job: &Job, outcome: &Outcome) -> Option<String> {
+    if job.problem.wrinkling != Wrinkling::Flagged {
+        return None;
+    }
+    let (at_start, history) = match outcome {
+        Outcome::Equilibrium(report) => (Some(report), None),
+        Outcome::History(h) => (h.initial.as_ref(), Some(&h.history)),
+    };
+    let first = at_start
+        .and_then(|r| r.wrinkled.first().map(|z| (0.0, *z)))
+        .or_else(|| {
+            history?
+                .points
+                .iter()
+                .find_map(|p| p.wrinkled.first().map(|z| (p.time, *z)))
+        })?;
+    let (time, [a, b]) = first;
+    Some(format!(
+        "warning: the hoop stress is compressive (σ2 < 0) on R in [{a:.4}, {b:.4}] at t = \
+         {time}: a membrane cannot carry compression, so membrane theory does not hold there \
+         (it wrinkles); \"wrinkling\": \"relaxed\" in the scene solves it by tension-field \
+         theory (docs/model.md §6)"
+    ))
 }
 
 fn describe(report: &Report) -> String {

@@ -104,6 +104,8 @@ fn summary_prints_one_json_object_and_writes_nothing() {
         "limit_pole_stretch",
         "limit_pole_height",
         "wrinkled",
+        "slack",
+        "wrinkling",
         "error_estimate",
         "error_method",
         "stats",
@@ -260,14 +262,14 @@ fn run_summary(file: &str, cwd: &Path) -> Value {
 }
 
 /// Header and rows of a CSV file of numbers (`nan` included); of `history.csv` the numbers
-/// only (its last column lists intervals).
+/// only (its last two columns list intervals).
 fn read_csv(file: &Path) -> (String, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(file).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap().to_string();
-    // The last column of history.csv holds intervals, not numbers.
+    // The last two columns of history.csv hold intervals, not numbers.
     let numbers = if header == HISTORY_HEADER {
-        header.split(',').count() - 1
+        header.split(',').count() - 2
     } else {
         usize::MAX
     };
@@ -288,7 +290,7 @@ fn read_json(file: &Path) -> Value {
 
 /// The columns of a history with one Maxwell branch (its dashpot stretches at the pole).
 const HISTORY_HEADER: &str = "time,pressure,pole_stretch,pole_height,volume,limit_pressure,\
-                              min_dissipation_rate,pole_xi1_0,pole_xi2_0,wrinkled";
+                              min_dissipation_rate,pole_xi1_0,pole_xi2_0,wrinkled,slack";
 /// The fields of a membrane with one Maxwell branch.
 const FIELDS_HEADER: &str = "R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2,xi1_0,xi2_0";
 
@@ -326,7 +328,7 @@ fn creep_history_writes_history_csv_and_fields_at_the_output_times() {
         .map(|l| l.split(',').map(String::from).collect())
         .collect();
     assert!(rows.len() > 5, "{} steps", rows.len());
-    assert!(rows.iter().all(|r| r.len() == 10));
+    assert!(rows.iter().all(|r| r.len() == 11));
     let col = |j: usize| -> Vec<f64> { rows.iter().map(|r| r[j].parse().unwrap()).collect() };
     let (time, height) = (col(0), col(3));
     assert_eq!((time[0], *time.last().unwrap()), (0.0, 10.0));
@@ -930,4 +932,40 @@ fn a_read_only_output_directory_is_left_as_it_was() {
     }
     chmod(dir.path(), 0o755);
     chmod(&out, 0o755);
+}
+
+#[test]
+fn flagged_compression_is_warned_about_and_relaxed_is_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hmem(&["run", &fixture("wrinkled_qu2024_p02"), "--summary"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("membrane theory does not hold")
+            && stderr(&o).contains("\"wrinkling\": \"relaxed\""),
+        "{}",
+        stderr(&o)
+    );
+    let flagged: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(flagged["wrinkling"], "flagged");
+
+    let mut scene: Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("wrinkled_qu2024_p02")).unwrap())
+            .unwrap();
+    scene["wrinkling"] = "relaxed".into();
+    std::fs::write(dir.path().join("relaxed.json"), scene.to_string()).unwrap();
+    let o = hmem(&["run", "relaxed.json", "--out", "res"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("res/fields.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next(),
+        Some("R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2,tension_state,lambda2_material")
+    );
+    let result = read_json(&dir.path().join("res/result.json"));
+    let s = &result;
+    assert_eq!(s["wrinkling"], "relaxed");
+    // Both modes find one zone reaching the rim; the relaxed one starts further in.
+    let start = |v: &Value| v["wrinkled"][0][0].as_f64().unwrap();
+    assert!(start(s) < start(&flagged) && start(s) > 0.5, "{s}");
+    assert_eq!(s["slack"], Value::Array(vec![]));
 }

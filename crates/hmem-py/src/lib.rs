@@ -219,8 +219,8 @@ fn fields_dict<'py>(py: Python<'py>, f: &Fields) -> PyResult<Bound<'py, PyDict>>
 }
 
 /// The series of a history as a dict named as in `history.csv`: a float64 array per column
-/// (`None` for a column the method does not compute), and `wrinkled`, a list of intervals
-/// per step.
+/// (`None` for a column the method does not compute), and `wrinkled` and `slack`, a list
+/// of intervals per step.
 fn history_dict<'py>(py: Python<'py>, h: &hmem_solver::History) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, values) in h.columns() {
@@ -230,12 +230,14 @@ fn history_dict<'py>(py: Python<'py>, h: &hmem_solver::History) -> PyResult<Boun
             None => d.set_item(name, py.None())?,
         }
     }
-    let wrinkled: Vec<Vec<(f64, f64)>> = h
-        .points
-        .iter()
-        .map(|p| p.wrinkled.iter().map(|w| (w[0], w[1])).collect())
-        .collect();
-    d.set_item(hmem_solver::WRINKLED_NAME, wrinkled)?;
+    for (z, name) in hmem_solver::ZONE_NAMES.iter().enumerate() {
+        let zones: Vec<Vec<(f64, f64)>> = h
+            .points
+            .iter()
+            .map(|p| p.zones()[z].iter().map(|w| (w[0], w[1])).collect())
+            .collect();
+        d.set_item(name, zones)?;
+    }
     Ok(d)
 }
 
@@ -369,6 +371,10 @@ impl PyResult_ {
     #[getter]
     fn wrinkled<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.get(py, "wrinkled")
+    }
+    #[getter]
+    fn slack<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get(py, "slack")
     }
     #[getter]
     fn error_estimate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

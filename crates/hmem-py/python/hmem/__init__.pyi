@@ -58,7 +58,7 @@ class Result:
     def history(self) -> dict[str, Any] | None:
         """The columns of ``history.csv`` as arrays over time (time, pressure, pole_stretch,
         pole_height, volume, limit_pressure, min_dissipation_rate, pole_xi1_0, ...; a column
-        the method does not compute is None; wrinkled as lists); None for an equilibrium."""
+        the method does not compute is None; wrinkled and slack as lists); None for an equilibrium."""
     @property
     def snapshots(self) -> list[tuple[float, dict[str, FloatArray]]] | None: ...
     @property
@@ -79,6 +79,8 @@ class Result:
     def limit_pole_stretch(self) -> float | None: ...
     @property
     def wrinkled(self) -> list[list[float]] | None: ...
+    @property
+    def slack(self) -> list[list[float]] | None: ...
     @property
     def error_estimate(self) -> float | None: ...
     @property
