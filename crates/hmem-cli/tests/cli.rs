@@ -892,11 +892,12 @@ fn a_history_that_leaves_the_tensile_domain_exits_2() {
         let o = hmem(&args, dir.path());
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        // Already at t = 0 the shots either leave the tensile domain or miss the ring.
         assert!(
-            err.starts_with("error: stall.json: the creep history stalled at t = "),
+            err.starts_with("error: stall.json: no tension equilibrium under pressure 0.8"),
             "{err}"
         );
-        assert!(err.contains("left the tensile domain"), "{err}");
+        assert!(err.contains("leave the tensile domain"), "{err}");
         assert!(o.stdout.is_empty());
         assert_eq!(entries(dir.path()), ["stall.json"], "nothing written");
     }
@@ -937,7 +938,10 @@ fn a_read_only_output_directory_is_left_as_it_was() {
 #[test]
 fn flagged_compression_is_warned_about_and_relaxed_is_not() {
     let dir = tempfile::tempdir().unwrap();
-    let o = hmem(&["run", &fixture("wrinkled_qu2024_p02"), "--summary"], dir.path());
+    let o = hmem(
+        &["run", &fixture("wrinkled_qu2024_p02"), "--summary"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("membrane theory does not hold")
@@ -959,7 +963,9 @@ fn flagged_compression_is_warned_about_and_relaxed_is_not() {
     let csv = std::fs::read_to_string(dir.path().join("res/fields.csv")).unwrap();
     assert_eq!(
         csv.lines().next(),
-        Some("R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2,tension_state,lambda2_material")
+        Some(
+            "R,r,z,phi,lambda1,lambda2,lambda3,s1,s2,sigma1,sigma2,tension_state,lambda2_material"
+        )
     );
     let result = read_json(&dir.path().join("res/result.json"));
     let s = &result;

@@ -51,6 +51,17 @@ pub enum SolverError {
         pressure: f64,
         at_radius: f64,
     },
+    #[error(
+        "no tension equilibrium under pressure {pressure}: the rim condition r(1) = k jumps at \
+         pole stretch {pole_stretch}, where the shots either leave the tensile domain or land \
+         at r(1) = {rim_radius:.6} (the membrane would flip or wrinkle in the meridian, which \
+         membrane theory cannot represent)"
+    )]
+    RimUnreachable {
+        pressure: f64,
+        pole_stretch: f64,
+        rim_radius: f64,
+    },
     #[error("the creep history stalled at t = {time}: {reason}")]
     HistoryStalled { time: f64, reason: String },
     #[error(
@@ -75,7 +86,9 @@ impl SolverError {
             | Self::NoPressure { .. }
             | Self::NoLimitPoint { .. }
             | Self::Shot { .. } => ErrorKind::NoEquilibrium,
-            Self::CompressedPole { .. } | Self::HistoryStalled { .. } => ErrorKind::NoTensionState,
+            Self::CompressedPole { .. }
+            | Self::HistoryStalled { .. }
+            | Self::RimUnreachable { .. } => ErrorKind::NoTensionState,
             Self::NoConvergence { .. } => ErrorKind::NotConverged,
         }
     }

@@ -13,7 +13,7 @@ use hmem_physics::MagnetTerm;
 
 use std::cell::Cell;
 
-use crate::error::SolverError;
+use crate::error::{ErrorKind, SolverError};
 use crate::internal::InternalState;
 use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
 use crate::rk::Stats;
@@ -232,6 +232,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             what: "the pressure at a given pole stretch",
             evaluations: MAX_SHOTS,
         })
+        .and_then(|p| self.meets_rim(l0, p).map(|_| p))
     }
 
     /// The limit point: the maximum of P(λ0) on the branch that starts from the flat state,
@@ -385,7 +386,14 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         let mut bracket = None;
         for &d in &steps {
             let l0 = k + d;
-            let (p, slope) = self.pressure_at_with_slope(l0, hint)?;
+            // A pole stretch with no tension equilibrium (the field flips the membrane near
+            // the flat state) is not on the branch: the scan goes on to larger ones.
+            let (p, slope) = match self.pressure_at_with_slope(l0, hint) {
+                Err(e) if e.kind() == ErrorKind::NoTensionState && prev.is_none() => {
+                    continue;
+                }
+                r => r?,
+            };
             hint = Some(p);
             if slope <= 0.0 {
                 bracket = Some((prev, (l0, p, slope)));
@@ -625,6 +633,22 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             what: "the pole stretch at a given pressure",
             evaluations: MAX_SHOTS,
         })
+        .and_then(|l0| self.meets_rim(l0, p))
+    }
+
+    /// `l0` if its shot lands on the ring. Brent's bracket also closes on a jump of the rim
+    /// miss (shots that leave the tensile domain count as −k), which is no root: such a
+    /// state is refused rather than returned with r(1) ≠ k.
+    fn meets_rim(&self, l0: f64, p: f64) -> Result<f64, SolverError> {
+        let k = self.k();
+        match self.shot(l0, p) {
+            Some(rim) if (rim.radius - k).abs() <= self.tol * k => Ok(l0),
+            rim => Err(SolverError::RimUnreachable {
+                pressure: p,
+                pole_stretch: l0,
+                rim_radius: rim.map_or(0.0, |r| r.radius),
+            }),
+        }
     }
 
     /// The equilibrium at pole stretch `l0` and pressure `p` with its fields on `grid`.

@@ -216,8 +216,8 @@ fn zones(radius: &[f64], inside: &[bool], indicator: Option<&[f64]>) -> Vec<[f64
     };
     let mut out = Vec::new();
     let mut start = None;
-    for i in 0..n {
-        match (inside[i], start) {
+    for (i, &is_inside) in inside.iter().enumerate().take(n) {
+        match (is_inside, start) {
             (true, None) => start = Some(if i == 0 { radius[0] } else { end(i - 1, i) }),
             (false, Some(s)) => {
                 out.push([s, end(i, i - 1)]);
