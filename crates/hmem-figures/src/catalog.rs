@@ -3,7 +3,7 @@
 //!
 //! Nothing is computed here: [`mod@crate::compute`] runs the scenes, [`mod@crate::render`] draws.
 
-use hmem_physics::{Fibre, MagnetModel};
+use hmem_physics::{Fibre, MagnetModel, Wrinkling};
 
 /// What an axis shows (all non-dimensional as in the paper, Appendix A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,6 +22,10 @@ pub enum Quantity {
     Angle,
     Lambda1,
     Lambda2,
+    /// The material hoop stretch (the natural width in a relaxed wrinkled zone; λ2 elsewhere).
+    Lambda2Material,
+    /// The inner end r* of the first wrinkled zone (the wrinkle front).
+    WrinkleFront,
     /// ξ, the dashpot stretch (at the pole ξ1 = ξ2).
     Xi,
     /// σ1* = σ1 / G, true meridional stress.
@@ -46,6 +50,8 @@ impl Quantity {
             Self::Angle => "φ (°)",
             Self::Lambda1 => "λ₁",
             Self::Lambda2 => "λ₂",
+            Self::Lambda2Material => "λ₂ (material)",
+            Self::WrinkleFront => "r* of the wrinkle front",
             Self::Xi => "ξ",
             Self::Sigma1 => "σ₁*",
             Self::Sigma2 => "σ₂*",
@@ -63,6 +69,8 @@ pub struct Variation {
     pub model: Option<MagnetModel>,
     /// Replaces `magnet.fibre`.
     pub fibre: Option<Fibre>,
+    /// Replaces `wrinkling`.
+    pub wrinkling: Option<Wrinkling>,
     /// Replaces `magnet.applied_field` (T; the scene's magnet must be given in tesla).
     pub applied_field: Option<f64>,
     /// Replaces `pressure` by a constant.
@@ -115,8 +123,9 @@ pub struct Range {
 /// What a curve plots from its scene.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Series {
-    /// A quantity at the pole against t* over the scene's creep history (λ1, ξ, σ1 or z).
-    /// The curve ends at the instability time, marked, if equilibrium is lost.
+    /// A quantity of the scene's creep history against t*: λ1, ξ, σ1 or z at the pole, or
+    /// the wrinkle front. The curve ends at the instability time, marked, if equilibrium is
+    /// lost.
     PoleHistory(Quantity),
     /// A field along the radius: `y` against `x` (`ReferenceRadius` or `Radius`).
     Profile { x: Quantity, y: Quantity, at: At },
@@ -339,7 +348,107 @@ fn sweep(
     }
 }
 
-/// Every figure, in the paper's order, then `models`.
+/// The same scene with wrinkles flagged (the paper's model) or relaxed (tension-field theory).
+fn wrinkled(file: &'static str, wrinkling: Wrinkling) -> SceneRef {
+    SceneRef::with(
+        file,
+        Variation {
+            wrinkling: Some(wrinkling),
+            ..Variation::default()
+        },
+    )
+}
+
+/// A curve of `y` against `x` at t = 0 with wrinkles flagged or relaxed.
+fn wrinkling_profile(
+    file: &'static str,
+    wrinkling: Wrinkling,
+    x: Quantity,
+    y: Quantity,
+    label: &str,
+) -> Curve {
+    Curve {
+        label: label.to_string(),
+        scene: wrinkled(file, wrinkling),
+        series: Series::Profile {
+            x,
+            y,
+            at: At::Initial,
+        },
+    }
+}
+
+/// The `wrinkling` figure: the paper's Fig. 11 scene flagged against relaxed, and the
+/// wrinkle front of its Fig. 12 history in both models.
+fn wrinkling_figure() -> Figure {
+    use Quantity::*;
+    use Wrinkling::{Flagged, Relaxed};
+    const FIG11: &str = "fig11_ba0.1.json";
+    const FIG12: &str = "fig12_ba0.1.json";
+    let panel = |label, title: &str, y, curves| Panel {
+        label,
+        title: title.to_string(),
+        x: ReferenceRadius,
+        y,
+        content: Content::Lines(curves),
+    };
+    Figure {
+        id: "wrinkling",
+        caption: "Wrinkled zones solved, not only flagged (not in the paper; docs/model.md §6). \
+                  The paper's Fig. 11 scene (p* = 0.6, Ba = 0.1 T, qu2024, t* = 0) in the paper's \
+                  model, which carries a compressive hoop stress near the rim, and with the energy \
+                  relaxed by tension-field theory, where the membrane wrinkles and σ₂ = 0: \
+                  (a) σ₂*, (b) the geometric hoop stretch r/R and the material one (the natural \
+                  width inside the zone). (c) The wrinkle front of the Fig. 12 history (p* = 0.6, \
+                  Ba = 0.1 T) against t* in both models.",
+        columns: 3,
+        panels: vec![
+            panel(
+                "(a)",
+                "p* = 0.6, t* = 0",
+                Sigma2,
+                vec![
+                    wrinkling_profile(FIG11, Flagged, ReferenceRadius, Sigma2, "flagged (paper)"),
+                    wrinkling_profile(FIG11, Relaxed, ReferenceRadius, Sigma2, "relaxed"),
+                ],
+            ),
+            panel(
+                "(b)",
+                "p* = 0.6, t* = 0",
+                Lambda2,
+                vec![
+                    wrinkling_profile(FIG11, Flagged, ReferenceRadius, Lambda2, "flagged: r/R"),
+                    wrinkling_profile(FIG11, Relaxed, ReferenceRadius, Lambda2, "relaxed: r/R"),
+                    wrinkling_profile(
+                        FIG11,
+                        Relaxed,
+                        ReferenceRadius,
+                        Lambda2Material,
+                        "relaxed: material",
+                    ),
+                ],
+            ),
+            Panel {
+                label: "(c)",
+                title: "p* = 0.6".to_string(),
+                x: Time,
+                y: WrinkleFront,
+                content: Content::Lines(
+                    [(Flagged, "flagged (paper)"), (Relaxed, "relaxed")]
+                        .into_iter()
+                        .map(|(w, label)| Curve {
+                            label: label.to_string(),
+                            scene: wrinkled(FIG12, w),
+                            series: Series::PoleHistory(WrinkleFront),
+                        })
+                        .collect(),
+                ),
+            },
+        ],
+    }
+}
+
+/// Every figure, in the paper's order, then `models` and `wrinkling`.
 pub fn figures() -> Vec<Figure> {
     use Quantity::*;
     vec![
@@ -642,6 +751,7 @@ pub fn figures() -> Vec<Figure> {
             .map(|&(label, model, fibre)| models_panel(label, model, fibre))
             .collect(),
         },
+        wrinkling_figure(),
     ]
 }
 

@@ -427,6 +427,9 @@ fn prepare(
         })?;
         magnet.fibre = Some(fibre.name().to_string());
     }
+    if let Some(w) = vary.wrinkling {
+        scene.wrinkling = Some(w.name().to_string());
+    }
     if let Some(b) = vary.applied_field {
         let magnet = scene
             .magnet
@@ -618,6 +621,12 @@ fn pole_history(label: &str, h: &hmem_io::HistoryOutcome, q: Quantity, spec: &Hi
             .iter()
             .map(|p| (p.time, p.pole_height))
             .collect(),
+        // The front: the inner end of the first zone, at every step that has one.
+        Quantity::WrinkleFront => hist
+            .points
+            .iter()
+            .filter_map(|p| Some((p.time, p.wrinkled.first()?[0])))
+            .collect(),
         Quantity::Sigma1 | Quantity::Xi => hist
             .snapshot_times
             .iter()
@@ -739,6 +748,9 @@ fn column(f: &Fields, q: Quantity) -> Vec<f64> {
         Quantity::Angle => f.phi.iter().map(|p| p.to_degrees()).collect(),
         Quantity::Lambda1 => f.lambda1.clone(),
         Quantity::Lambda2 => f.lambda2.clone(),
+        // Where wrinkles are flagged the material stretch is the geometric one.
+        Quantity::Lambda2Material if f.lambda2_material.is_empty() => f.lambda2.clone(),
+        Quantity::Lambda2Material => f.lambda2_material.clone(),
         Quantity::Sigma1 => f.sigma1.clone(),
         Quantity::Sigma2 => f.sigma2.clone(),
         _ => vec![f64::NAN; f.radius.len()],

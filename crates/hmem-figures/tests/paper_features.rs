@@ -437,3 +437,29 @@ fn models_disagree_in_the_sign_of_the_field_effect() {
     }
     eprintln!("largest relative change of z* from the free fibre: {largest:.2e}");
 }
+
+#[test]
+fn wrinkling_relaxed_carries_no_compression_and_moves_the_front_inward() {
+    let v = quick("wrinkling");
+    // (a) Flagged, the rim is in hoop compression; relaxed, σ2 = 0 in the zone, ≥ 0 elsewhere.
+    let flagged = line(&v, 0, "flagged (paper)");
+    let relaxed = line(&v, 0, "relaxed");
+    assert!(last(flagged).1 < -0.1, "{:?}", last(flagged));
+    assert!(relaxed.points.iter().all(|p| p.1 >= 0.0));
+    assert_eq!(last(relaxed).1, 0.0);
+    // (b) The material hoop stretch equals r/R where taut and exceeds it in the zone.
+    let geometric = line(&v, 1, "relaxed: r/R");
+    let material = line(&v, 1, "relaxed: material");
+    for (g, m) in geometric.points.iter().zip(&material.points) {
+        assert!(m.1 >= g.1, "{g:?} {m:?}");
+    }
+    assert!(last(material).1 > last(geometric).1 + 0.05);
+    assert_eq!(material.points[0], geometric.points[0]);
+    // (c) The front moves outward under creep in both models (the paper: 0.875 to 0.915 by
+    // t* = 40); the relaxed zone starts further in.
+    let front = |label: &str| line(&v, 2, label);
+    for l in [front("flagged (paper)"), front("relaxed")] {
+        assert!(last(l).1 > l.points[0].1 + 0.02, "{:?}", l.points);
+    }
+    assert!(last(front("relaxed")).1 < last(front("flagged (paper)")).1);
+}
