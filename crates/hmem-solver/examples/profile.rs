@@ -5,11 +5,12 @@
 //! valgrind --tool=callgrind target/release/examples/profile creep    # P = 0.9 to t* = 40, tol 1e-4
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium  # 100 × (P = 0.6, qu2024 κ = 0.1, tol 1e-6)
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
+//! valgrind --tool=callgrind target/release/examples/profile wrinkled relaxed  # 100 × (P = 0.6, qu2024 κ = 1.3)
 //! ```
 //!
 //! `crates/hmem-bench/README.md` ("Fixed workloads under callgrind") lists their counts.
 
-use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch};
+use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, Wrinkling};
 use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history};
 
 fn creep() -> Result<f64, Box<dyn std::error::Error>> {
@@ -36,9 +37,12 @@ fn creep() -> Result<f64, Box<dyn std::error::Error>> {
     Ok(h.final_point().map_or(f64::NAN, |p| p.pole_height))
 }
 
-fn one_equilibrium(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
+fn one_equilibrium(
+    magnet: Magnet,
+    wrinkling: Wrinkling,
+) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
-        wrinkling: Default::default(),
+        wrinkling,
         prestretch: 1.0,
         control: Control::Pressure(0.6),
         material: Material::hyperelastic(),
@@ -57,6 +61,17 @@ fn one_equilibrium(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let which = args.first().cloned().unwrap_or_else(|| "creep".into());
+    // `wrinkled flagged|relaxed`: the paper's Fig. 11 scene at 0.1 T, wrinkled from R = 0.87.
+    if which == "wrinkled" {
+        let wrinkling = args
+            .get(1)
+            .and_then(|w| Wrinkling::from_name(w))
+            .ok_or("wrinkled flagged|relaxed")?;
+        let magnet = Magnet::new(MagnetModel::Qu2024, 1.3);
+        let height = one_equilibrium(magnet, wrinkling)?;
+        println!("{which}: pole height {height:.15}");
+        return Ok(());
+    }
     // `equilibrium [MODEL [FIBRE]]`: qu2024 by default, coupling 0.1.
     let model = match args.get(1) {
         Some(name) => MagnetModel::from_name(name).ok_or(format!("unknown model `{name}`"))?,
@@ -68,11 +83,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let height = match which.as_str() {
         "creep" => creep()?,
-        "equilibrium" => one_equilibrium(Magnet {
-            model,
-            coupling: 0.1,
-            fibre,
-        })?,
+        "equilibrium" => one_equilibrium(
+            Magnet {
+                model,
+                coupling: 0.1,
+                fibre,
+            },
+            Wrinkling::Flagged,
+        )?,
         other => return Err(format!("unknown workload `{other}`: creep or equilibrium").into()),
     };
     println!("{which}: pole height {height:.15}");
