@@ -140,3 +140,20 @@ def test_curve_equals_cli(cli, tmp_path):
         hmem.curve(path, points=1)
     with pytest.raises(ValueError):
         hmem.curve(path, overshoot=0.0)
+
+
+def test_relaxed_wrinkling_adds_the_tension_state():
+    scene = json.loads((SCENES / "wrinkled_qu2024_p02.json").read_text())
+    flagged = hmem.run(scene)
+    relaxed = hmem.run({**scene, "wrinkling": "relaxed"})
+    assert flagged.to_dict()["wrinkling"] == "flagged"
+    assert relaxed.to_dict()["wrinkling"] == "relaxed"
+    assert relaxed.slack == [] and len(relaxed.wrinkled) == 1
+    assert relaxed.wrinkled[0][0] < flagged.wrinkled[0][0]
+    f = relaxed.fields
+    assert sorted(f) == sorted(FIELDS + ["tension_state", "lambda2_material"])
+    assert np.all(f["sigma2"] >= 0.0) and np.min(flagged.fields["sigma2"]) < 0.0
+    wrinkled = f["tension_state"] == 1.0
+    assert wrinkled.any() and np.all(f["lambda2_material"][wrinkled] > f["lambda2"][wrinkled])
+    with pytest.raises(ValueError, match="wrinkling"):
+        hmem.run({**scene, "wrinkling": "ignored"})
