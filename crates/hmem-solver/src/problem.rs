@@ -380,6 +380,11 @@ fn curve_on<M: MagnetTerm>(
 ) -> Result<Curve, SolverError> {
     let limit = s.limit_point()?;
     let end = k + overshoot * (limit.pole_stretch - k);
+    // Below the tension onset (a compressive magnet term: qu2024 with κ > 0 at k = 1) the
+    // pole is in compression, or slack when relaxed, and no pressure holds it: the curve
+    // leaves the flat state from the onset, where P → 0 (docs/model.md §4, §6).
+    let onset = s.tension_onset();
+    let start = if onset > k { onset * (1.0 + 1e-6) } else { k };
     let mut points = vec![CurvePoint {
         pole_stretch: k,
         pressure: 0.0,
@@ -388,7 +393,7 @@ fn curve_on<M: MagnetTerm>(
     }];
     let mut hint = None;
     for i in 1..n {
-        let l0 = k + (end - k) * i as f64 / (n - 1) as f64;
+        let l0 = start + (end - start) * i as f64 / (n - 1) as f64;
         let p = s.pressure_at(l0, hint)?;
         hint = Some(p);
         let eq = s.state(l0, p, &[1.0])?;

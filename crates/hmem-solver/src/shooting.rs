@@ -103,7 +103,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
 
     /// The smallest pole stretch ≥ k at which the pole is in tension (k itself unless a
     /// compressive magnet term shifts it), found by bisection.
-    fn tension_onset(&self) -> f64 {
+    pub(crate) fn tension_onset(&self) -> f64 {
         let k = self.k();
         if self.pole_tension(k * (1.0 + 1e-9)) > 0.0 {
             return k;

@@ -181,6 +181,23 @@ fn flat_membrane_with_material_to_spare_is_slack() {
 }
 
 #[test]
+fn curve_of_a_compressed_flat_membrane_leaves_it_from_the_tension_onset() {
+    // κ = 1.3: the pole is compressed (flagged) or slack (relaxed) below (1 + κ)^⅙.
+    let onset = 2.3f64.powf(1.0 / 6.0);
+    for problem in [qu(1.3, 0.6, 1e-7, 101), relaxed(qu(1.3, 0.6, 1e-7, 101))] {
+        let c = hmem_solver::curve(&problem, 41, 1.5).unwrap();
+        let p = &c.points;
+        assert_eq!((p[0].pole_stretch, p[0].pressure), (1.0, 0.0));
+        assert!(p[1].pole_stretch > onset && p[1].pressure > 0.0);
+        assert!(p[1].pressure < 0.25 * c.limit.pressure, "{:?}", p[1]);
+        let rising = p[1..]
+            .windows(2)
+            .take_while(|w| w[1].pole_stretch < c.limit.pole_stretch);
+        assert!(rising.into_iter().all(|w| w[1].pressure > w[0].pressure));
+    }
+}
+
+#[test]
 fn zone_at_the_limit_point_moves_the_limit_pressure() {
     let flagged = qu(5.0, 0.5, 1e-8, 101);
     let (a, b) = (
