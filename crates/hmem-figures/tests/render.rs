@@ -109,7 +109,7 @@ fn a_missing_or_invalid_scene_is_an_input_error() {
 #[test]
 fn figures_are_selected_by_id() {
     let all = select(None).unwrap();
-    assert_eq!(all.len(), 15);
+    assert_eq!(all.len(), 16, "14 of the paper, models, wrinkling");
     let some = select(Some(&["fig19".into(), "fig08".into()])).unwrap();
     assert_eq!(
         some.iter().map(|f| f.id).collect::<Vec<_>>(),

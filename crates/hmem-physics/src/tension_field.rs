@@ -100,7 +100,7 @@ pub fn relax(
         state: TensionState::Taut,
     };
     if d.d2 < 0.0 {
-        let (nu, e) = natural_width(&energy, s, Direction::Hoop);
+        let (nu, e) = natural_width(&energy, s, &d, Direction::Hoop);
         if e.d1 > 0.0 {
             return Relaxation {
                 energy: schur(e, Direction::Hoop),
@@ -111,7 +111,7 @@ pub fn relax(
         return slack(&energy, Stretch::new(s.l1, nu, s.phi));
     }
     if d.d1 < 0.0 {
-        let (mu, e) = natural_width(&energy, s, Direction::Meridian);
+        let (mu, e) = natural_width(&energy, s, &d, Direction::Meridian);
         if e.d2 > 0.0 {
             return Relaxation {
                 energy: schur(e, Direction::Meridian),
@@ -132,11 +132,13 @@ enum Direction {
     Meridian,
 }
 
-/// The stretch ν > current in `dir` at which that stress vanishes, with the energy there:
-/// Newton on the stress, safeguarded by a bracket (the stress grows with its own stretch).
+/// The stretch ν > current in `dir` at which that stress vanishes, with the energy there
+/// (`d` is the energy at `s`): Newton on the stress, safeguarded by a bracket (the stress
+/// grows with its own stretch).
 fn natural_width(
     energy: &impl Fn(&Stretch) -> EnergyDerivs,
     s: &Stretch,
+    d: &EnergyDerivs,
     dir: Direction,
 ) -> (f64, EnergyDerivs) {
     let at = |x: f64| match dir {
@@ -147,11 +149,22 @@ fn natural_width(
         Direction::Hoop => (e.d2, e.d22),
         Direction::Meridian => (e.d1, e.d11),
     };
-    let mut x = match dir {
+    let x0 = match dir {
         Direction::Hoop => s.l2,
         Direction::Meridian => s.l1,
     };
-    let (mut lo, mut hi) = (x, f64::INFINITY);
+    let (mut lo, mut hi) = (x0, f64::INFINITY);
+    // The first guess fits the stress to the neo-Hookean form b x − c x⁻³ through its value
+    // and slope at x0 (exact for a single neo-Hookean-type term, qu2024 included): x⁴ = c/b.
+    let (stress, stiffness) = parts(d);
+    let c = 0.25 * (stiffness * x0 - stress) * x0.powi(3);
+    let b = (stress + c / x0.powi(3)) / x0;
+    let guess = (c / b).sqrt().sqrt();
+    let mut x = if guess > x0 && guess.is_finite() {
+        guess
+    } else {
+        x0
+    };
     for _ in 0..MAX_ITER {
         let e = energy(&at(x));
         let (stress, stiffness) = parts(&e);

@@ -11,7 +11,9 @@
 //! Pole start: r = λ0 R, Q = R W_λ1(λ0, λ0, 0), z = v = 0 at R = R_s. The neglected terms are
 //! O(R_s²) relative, so R_s is tied to the tolerance (see [`pole_start_radius`]).
 
-use hmem_physics::{MagnetTerm, Membrane, Stretch};
+use std::cell::Cell;
+
+use hmem_physics::{MagnetTerm, Membrane, Stretch, Wrinkling};
 
 use crate::internal::InternalState;
 use crate::inversion::{Local, invert};
@@ -141,8 +143,12 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             *last = loc.l1;
             Some(loc)
         };
+        let last_point = Cell::new(None);
         let rhs = |x: f64, y: &[f64; 4]| {
             let loc = local_at(x, y, &mut last_l1, &mut xi)?;
+            if self.membrane.wrinkling == Wrinkling::Relaxed {
+                last_point.set(Some((x, loc)));
+            }
             let l1 = loc.l1;
             let dz = l1 * loc.sin;
             let r = y[0];
@@ -180,6 +186,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             tolerances,
             record_at,
             observe,
+            || self.hoop_switch(last_point.get()),
             stats,
         )?;
         Ok(rim_state(&y1))
@@ -227,6 +234,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
         let pole = self.membrane.energy(&Stretch::equibiaxial(l0), &xi);
         let y0 = sensitive_start::<N>(l0, rs, &pole, params);
         let mut last = l0;
+        let last_point = Cell::new(None);
         let rhs = |x: f64, y: &[f64; N]| {
             let r = y[0];
             if !(r > 0.0) {
@@ -237,6 +245,9 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             let b = -0.5 * p * r * r / x;
             let loc = invert(self.membrane, r / x, &xi, a, b, last)?;
             last = loc.l1;
+            if self.membrane.wrinkling == Wrinkling::Relaxed {
+                last_point.set(Some((x, loc)));
+            }
             let lin = linearise(&loc, x, r, p);
             let mut out = [0.0; N];
             out[..4].copy_from_slice(&lin.f);
@@ -266,6 +277,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             tolerances,
             record_at,
             keep,
+            || self.hoop_switch(last_point.get()),
             stats,
         )?;
         Ok((rim_state(&y1), rim_sensitivity(&y1, params)))
@@ -352,6 +364,26 @@ fn rim_sensitivity<const N: usize>(y1: &[f64; N], params: &[Param]) -> RimSensit
 }
 
 impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
+    /// The switching function of a shot at its last evaluated point (radius, local state):
+    /// where the energy is relaxed, the hoop stress of the unrelaxed energy at the geometric
+    /// stretch, whose sign change is the zone boundary where the right-hand side has a kink
+    /// (docs/model.md §6); NaN otherwise (no switch). Computed only when the integrator asks
+    /// (at the end of a step, and while it locates a switch point).
+    fn hoop_switch(&self, point: Option<(f64, Local)>) -> f64 {
+        let Some((radius, loc)) = point else {
+            return f64::NAN;
+        };
+        if self.membrane.wrinkling != Wrinkling::Relaxed {
+            return f64::NAN;
+        }
+        if loc.energy.d2 > 0.0 {
+            return loc.energy.d2;
+        }
+        let mut xi = vec![1.0; self.field.len()];
+        self.field.at(radius, &mut xi);
+        self.membrane.energy_unrelaxed(&loc.stretch(), &xi).d2
+    }
+
     /// The state of a shot at λ0 + δ to first order in δ, from a recording of the shot at λ0
     /// with its λ0-sensitivities (the first four sensitivity components): r, Q, z are
     /// corrected and the local state re-inverted. The neglected O(δ²) is what a Newton step

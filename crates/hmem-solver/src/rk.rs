@@ -2,6 +2,11 @@
 //!
 //! Local extrapolation (the 5th-order solution is kept) and the standard step-size controller.
 //! The state is a fixed-size array so the inner loop allocates nothing.
+//!
+//! A right-hand side with a kink (continuous, but with a jump of its derivative where a
+//! switching function changes sign: the zone boundary of a relaxed membrane) is integrated
+//! to full order by landing a step on the switch point: a step that crosses it is redone to
+//! end there, located on the step's continuous extension (docs/model.md §6).
 
 /// Controls for one integration: component i of the local error is compared with
 /// `atol(x)[i] + rtol |y_i|`, so a caller can make the absolute part follow the solution's
@@ -115,6 +120,9 @@ const D: [f64; 7] = [
 ///
 /// `f` returns `None` when the state is outside its domain; the step is then retried shorter,
 /// and the integration fails if that does not help.
+///
+/// `switch()` returns the switching function at the point of `f`'s last evaluation (NaN for
+/// none: then no step is ever landed); where its sign changes, `f` may have a kink.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<const N: usize>(
     mut f: impl FnMut(f64, &[f64; N]) -> Option<[f64; N]>,
@@ -125,6 +133,7 @@ pub fn integrate<const N: usize>(
     tol: Tolerances<impl Fn(f64) -> [f64; N]>,
     dense: &[f64],
     mut observe: impl FnMut(f64, &[f64; N]),
+    mut switch: impl FnMut() -> f64,
     stats: &mut Stats,
 ) -> Result<[f64; N], StepFailure> {
     let mut x = x0;
@@ -133,6 +142,10 @@ pub fn integrate<const N: usize>(
     let mut k = [[0.0; N]; 7];
     k[0] = f(x, &y).ok_or(StepFailure::Rhs { x })?;
     stats.rhs_evals += 1;
+    // The switching function at x, and (while a step is landed on a switch point) its value
+    // beyond that point, which the state has once the landing step is taken.
+    let mut g = switch();
+    let mut beyond: Option<f64> = None;
     let mut pending = dense
         .iter()
         .copied()
@@ -165,10 +178,28 @@ pub fn integrate<const N: usize>(
         let (ynew, err) = solution_and_error(&y, &k, h, &tol, x);
         if !err.is_finite() {
             stats.rejected += 1;
+            beyond = None;
             h *= 0.25;
             continue;
         }
         if err <= 1.0 {
+            let g_end = switch();
+            match beyond.take() {
+                // The landing step ends on the switch point: the state is now beyond it.
+                Some(b) => g = b,
+                None if g * g_end < 0.0 => {
+                    let theta = switch_point(&mut f, &mut switch, x, &y, &ynew, &k, h, g, g_end);
+                    if let Some(theta) = theta {
+                        // Redo the step to end at the switch point (stages and outputs anew).
+                        stats.rejected += 1;
+                        beyond = Some(g_end);
+                        h *= theta;
+                        continue;
+                    }
+                    g = g_end;
+                }
+                None => g = g_end,
+            }
             stats.accepted += 1;
             let xnew = if last { x1 } else { x + h };
             while let Some(&g) = pending.peek() {
@@ -193,10 +224,57 @@ pub fn integrate<const N: usize>(
             h *= fac;
         } else {
             stats.rejected += 1;
+            beyond = None;
             h *= (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
         }
     }
     Ok(y)
+}
+
+/// The fraction θ of the step from (x, y) to `y1` where the switching function changes sign
+/// (from `g0` at θ = 0 to `g1` at θ = 1), by the Illinois variant of regula falsi on the
+/// step's continuous extension, to a position error far below the one at which the kink
+/// would show in the local error (a straddle δ costs about δ³). `None` if the search fails or
+/// the point is too close to either end to be worth a step of its own.
+#[allow(clippy::too_many_arguments)]
+fn switch_point<const N: usize>(
+    f: &mut impl FnMut(f64, &[f64; N]) -> Option<[f64; N]>,
+    switch: &mut impl FnMut() -> f64,
+    x: f64,
+    y: &[f64; N],
+    y1: &[f64; N],
+    k: &[[f64; N]; 7],
+    h: f64,
+    g0: f64,
+    g1: f64,
+) -> Option<f64> {
+    let ((mut a, mut ga), (mut b, mut gb)) = ((0.0, g0), (1.0, g1));
+    let mut side = 0;
+    for _ in 0..30 {
+        let t = (a * gb - b * ga) / (gb - ga);
+        if !(t > 0.0 && t < 1.0) {
+            return None;
+        }
+        f(x + t * h, &continuous(y, y1, k, h, t))?;
+        let gt = switch();
+        if !gt.is_finite() {
+            return None;
+        }
+        if gt * gb < 0.0 {
+            (a, ga) = (b, gb);
+            side = 0;
+        } else {
+            ga *= if side == 1 { 0.5 } else { 1.0 };
+            side = 1;
+        }
+        (b, gb) = (t, gt);
+        if (b - a).abs() * h <= 1e-9 || gt == 0.0 {
+            // Land just short of the point, on the near side.
+            let t = if gt * g0 >= 0.0 { t } else { a.min(t) };
+            return (t > 1e-6 && t < 1.0 - 1e-6).then_some(t);
+        }
+    }
+    None
 }
 
 /// Stages 2 to 7 of a step of size `h` from (x, y) into `k` (FSAL: stage 7 is the
@@ -296,6 +374,7 @@ mod tests {
                 Tolerances::<[f64; 2]>::uniform(tol),
                 &[],
                 |_, _| {},
+                || f64::NAN,
                 &mut st,
             )
             .unwrap();
@@ -323,6 +402,7 @@ mod tests {
             Tolerances::<[f64; 2]>::uniform(1e-9),
             &grid,
             |x, y| worst = worst.max((y[0] - x.sin()).abs()),
+            || f64::NAN,
             &mut st,
         )
         .unwrap();
@@ -330,5 +410,49 @@ mod tests {
         // Far fewer steps than output points, and the interpolant as accurate as the steps.
         assert!(st.accepted < grid.len(), "{st:?}");
         assert!(worst < 3e-8, "dense output error {worst}");
+    }
+
+    /// y' = y (1 + (x − a)₊): a kink at x = a, y(x) = exp(x + (x − a)₊²/2).
+    fn kinked(tol: f64, landed: bool) -> (f64, Stats) {
+        let a = 0.37;
+        let last = std::cell::Cell::new(0.0);
+        let mut st = Stats::default();
+        let y = integrate(
+            |x, y: &[f64; 1]| {
+                last.set(x);
+                Some([y[0] * (1.0 + (x - a).max(0.0))])
+            },
+            0.0,
+            [1.0],
+            1.0,
+            1e-2,
+            Tolerances::<[f64; 1]>::uniform(tol),
+            &[],
+            |_, _| {},
+            || if landed { last.get() - a } else { f64::NAN },
+            &mut st,
+        )
+        .unwrap();
+        let exact = (1.0 + 0.5 * (1.0 - a) * (1.0 - a)).exp();
+        ((y[0] - exact).abs() / exact, st)
+    }
+
+    #[test]
+    fn a_kink_of_the_right_hand_side_is_landed_on_and_integrated_to_full_order() {
+        for tol in [1e-6, 1e-9, 1e-12] {
+            let (landed, sl) = kinked(tol, true);
+            let (straddled, ss) = kinked(tol, false);
+            // Landing keeps the global error at the tolerance's level for about the same
+            // work; a step across the kink leaves an error the controller does not see
+            // (measured: 5.6e-7 at tol 1e-9, 1.0e-10 at 1e-12).
+            assert!(landed < 10.0 * tol, "tol {tol}: error {landed} ({sl:?})");
+            assert!(
+                sl.rhs_evals as f64 <= 1.5 * ss.rhs_evals as f64,
+                "{sl:?} vs {ss:?}"
+            );
+            if tol <= 1e-9 {
+                assert!(straddled > 100.0 * tol, "tol {tol}: {straddled}");
+            }
+        }
     }
 }
