@@ -23,6 +23,7 @@ use hmem_solver::{ErrorKind, Instability, Method, Report, SolverError, Wrinkling
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 mod figures;
+mod sweep;
 
 #[derive(Parser)]
 #[command(
@@ -70,6 +71,33 @@ enum Command {
         #[arg(long, value_name = "X", default_value_t = 1.5)]
         overshoot: f64,
     },
+    /// Solve a grid of variations of a base scene; write DIR/sweep.csv, one row per point
+    /// (its index, the varied values, the summary columns, a status and an error message).
+    /// Rows are written as points finish; an interrupted sweep resumes when the same
+    /// command is run again. Exit status 0: every point solved; 3: some failed (see their
+    /// rows); 130: interrupted; 2: a bad command line or scene; 1: another failure.
+    Sweep {
+        /// The base scene file (docs/scene.md).
+        base: PathBuf,
+        /// KEY=START:STOP:N (N values, both ends included) or KEY=V1,V2,...; KEY is a JSON
+        /// path into the scene (pressure, magnet.coupling, material.maxwell[0].fraction).
+        /// Repeat for a product grid; the last --vary varies fastest.
+        #[arg(long, value_name = "KEY=VALUES", required = true)]
+        vary: Vec<String>,
+        /// Output directory [default: out/<base file stem>-sweep].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads [default: the available cores].
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// The summary columns, comma-separated [default: all of the scene's]; the limit
+        /// point and the error estimate are computed only when a column needs them.
+        #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+        columns: Option<Vec<String>>,
+        /// How progress is shown on stderr.
+        #[arg(long, value_enum, default_value_t = sweep::ProgressMode::Auto)]
+        progress: sweep::ProgressMode,
+    },
     /// Compute and draw the result figures of Qu, Chen & Wang 2024 (and `models`, the three
     /// magnet models side by side); write DIR/<id>.png and DIR/<id>.svg.
     Figures {
@@ -90,6 +118,35 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Command::Sweep {
+        base,
+        vary,
+        out,
+        threads,
+        columns,
+        progress,
+    } = cli.command
+    {
+        let out = out.unwrap_or_else(|| {
+            let stem = base.file_stem().unwrap_or_else(|| "scene".as_ref());
+            Path::new("out").join(format!("{}-sweep", stem.to_string_lossy()))
+        });
+        let options = sweep::Options {
+            base,
+            vary,
+            out,
+            threads,
+            columns,
+            progress,
+        };
+        return match sweep::run(&options) {
+            Ok(ending) => ExitCode::from(ending.exit_status()),
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(exit_status(&e))
+            }
+        };
+    }
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -170,6 +227,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             quick,
             scenes,
         } => figures::run(&scenes, &out, only.as_deref(), quick)?,
+        Command::Sweep { .. } => unreachable!("handled in main"),
     }
     Ok(())
 }

@@ -92,7 +92,10 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
     }
 
     /// The history from t = 0 to the end or to the loss of equilibrium.
-    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+    pub(crate) fn run(
+        &self,
+        progress: &mut dyn FnMut(f64) -> std::ops::ControlFlow<()>,
+    ) -> Result<History, SolverError> {
         stepper::drive::<AdaptiveRun<'_, 'a, M>>(self, progress)
     }
 

@@ -20,6 +20,8 @@ pub enum ErrorKind {
     NoTensionState,
     /// A root finder or integrator did not converge where a solution should exist.
     NotConverged,
+    /// The caller stopped the work (a progress callback asked to, on Ctrl-C say).
+    Interrupted,
 }
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -70,6 +72,8 @@ pub enum SolverError {
          magnet term may be compressing the membrane"
     )]
     CompressedPole { pole_stretch: f64, stress: f64 },
+    #[error("interrupted at t = {time}")]
+    Interrupted { time: f64 },
     #[error("root finding for {what} did not converge in {evaluations} shots")]
     NoConvergence {
         what: &'static str,
@@ -90,6 +94,7 @@ impl SolverError {
             | Self::HistoryStalled { .. }
             | Self::RimUnreachable { .. } => ErrorKind::NoTensionState,
             Self::NoConvergence { .. } => ErrorKind::NotConverged,
+            Self::Interrupted { .. } => ErrorKind::Interrupted,
         }
     }
 }

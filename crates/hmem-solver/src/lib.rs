@@ -6,7 +6,8 @@
 //!   [`equilibrium`], [`limit_point`], [`curve`] and [`sweep`];
 //! - a creep history ([`HistorySpec`] → [`History`]) by [`history()`], with the [`Method`]
 //!   `Adaptive` (hmem's) or `Paper` (the paper's procedure, also [`equilibrium_paper`]);
-//! - a scene's whole job ([`Job`] → [`Outcome`]), what the front ends run;
+//! - a scene's whole job ([`Job`] → [`Outcome`]), what the front ends run, or only the
+//!   summary [`Scalar`]s a caller asks for ([`Job::scalars`], computing what they [`Needs`]);
 //! - the output columns ([`Fields::columns`], [`History::columns`]), the input rules
 //!   ([`rules`]) and the errors ([`SolverError`], classified by [`ErrorKind`]);
 //! - the shooting solver itself ([`Shooting`] on a [`Meridian`]) for benchmarks and tests.
@@ -49,11 +50,11 @@ pub use meridian::{Meridian, RimState};
 pub use method::Method;
 pub use problem::{
     Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, equilibrium,
-    equilibrium_paper, history, limit_point, solve,
+    equilibrium_paper, history, history_until, limit_point, solve, solve_with_limit,
 };
 pub use program::Program;
 pub use rk::Stats;
 pub use shooting::{Shooting, uniform_grid};
 pub use solution::{Equilibrium, FIBRE_TILT_NAME, FIELD_NAMES, Fields, LimitPoint, TENSION_NAMES};
-pub use study::{HistoryOutcome, Job, Outcome};
+pub use study::{HistoryOutcome, Job, Needs, Outcome, Scalar};
 pub use sweep::{SweepPoint, SweepState, sweep};

@@ -57,7 +57,10 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
     }
 
     /// The history from t = 0 to the end or to the first step at which the shooting fails.
-    pub(crate) fn run(&self, progress: &mut dyn FnMut(f64)) -> Result<History, SolverError> {
+    pub(crate) fn run(
+        &self,
+        progress: &mut dyn FnMut(f64) -> std::ops::ControlFlow<()>,
+    ) -> Result<History, SolverError> {
         stepper::drive::<PaperRun<'_, 'a, M>>(self, progress)
     }
 

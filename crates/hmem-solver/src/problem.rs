@@ -4,6 +4,8 @@
 //! ([`hmem_physics::visit_magnet`]), so a scene with no field runs no magnetic code and a
 //! hyperelastic one carries no internal variables.
 
+use std::ops::ControlFlow;
+
 use hmem_physics::{
     Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
 };
@@ -86,6 +88,8 @@ pub struct Curve {
 /// trait, so that a scene with no field runs no magnetic code. [`typed`] picks the type.
 trait TypedSolver {
     fn solve(&self, problem: &Problem) -> Result<Report, SolverError>;
+    fn solve_with_limit(&self, problem: &Problem)
+    -> Result<(Equilibrium, LimitPoint), SolverError>;
     fn equilibrium(&self, problem: &Problem, hint: Option<f64>)
     -> Result<Equilibrium, SolverError>;
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
@@ -100,7 +104,7 @@ trait TypedSolver {
         &self,
         problem: &Problem,
         spec: &HistorySpec,
-        progress: &mut dyn FnMut(f64),
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<History, SolverError>;
 }
 
@@ -147,6 +151,15 @@ impl<M: MagnetTerm> ForMagnet<M> {
 impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
     fn solve(&self, problem: &Problem) -> Result<Report, SolverError> {
         solve_with(problem, &self.membrane(problem))
+    }
+
+    fn solve_with_limit(
+        &self,
+        problem: &Problem,
+    ) -> Result<(Equilibrium, LimitPoint), SolverError> {
+        let grid = output_grid(problem.output_points);
+        solve_at(problem, &self.membrane(problem), problem.tolerance, &grid)
+            .map(|(eq, limit, _)| (eq, limit))
     }
 
     fn equilibrium(
@@ -207,7 +220,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         &self,
         problem: &Problem,
         spec: &HistorySpec,
-        progress: &mut dyn FnMut(f64),
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<History, SolverError> {
         if let Method::Paper {
             time_step,
@@ -236,6 +249,18 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
 /// Solves the problem at t = 0 (ξ ≡ 1), with its limit point and an error estimate.
 pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
     typed(problem).solve(problem)
+}
+
+/// The equilibrium and the limit point of its branch, as [`solve`] finds them, without the
+/// second resolution of the error estimate (fields on `problem.output_points` points, none
+/// if 0).
+pub fn solve_with_limit(problem: &Problem) -> Result<(Equilibrium, LimitPoint), SolverError> {
+    typed(problem).solve_with_limit(problem)
+}
+
+/// The output grid of `n` points; empty for 0 (scalars only).
+fn output_grid(n: usize) -> Vec<f64> {
+    if n == 0 { Vec::new() } else { uniform_grid(n) }
 }
 
 /// The equilibrium alone, on `problem.output_points` points (none if 0): no limit point
@@ -306,11 +331,7 @@ fn equilibrium_with<M: MagnetTerm>(
     m: &Membrane<M>,
     hint: Option<f64>,
 ) -> Result<Equilibrium, SolverError> {
-    let grid = if problem.output_points == 0 {
-        Vec::new()
-    } else {
-        uniform_grid(problem.output_points)
-    };
+    let grid = output_grid(problem.output_points);
     with_shooting(problem, m, problem.tolerance, |s| {
         controlled(s, problem.control, None, hint, &grid)
     })
@@ -413,6 +434,19 @@ pub fn history(
     problem: &Problem,
     spec: &HistorySpec,
     progress: &mut dyn FnMut(f64),
+) -> Result<History, SolverError> {
+    history_until(problem, spec, &mut |t| {
+        progress(t);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`history`] with a `progress` that can stop it: when it returns `Break` (the caller was
+/// interrupted) the history ends with [`SolverError::Interrupted`] before the next step.
+pub fn history_until(
+    problem: &Problem,
+    spec: &HistorySpec,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<History, SolverError> {
     spec.check()?;
     typed(problem).history(problem, spec, progress)

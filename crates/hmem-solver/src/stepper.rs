@@ -14,6 +14,8 @@ pub(crate) use schedule::StopSchedule;
 
 use hmem_physics::{MagnetTerm, Material, Membrane, Wrinkling};
 
+use std::ops::ControlFlow;
+
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability, membrane_at};
 use crate::solution::Equilibrium;
@@ -113,10 +115,11 @@ pub(crate) trait HistoryMethod: Sized {
 
 /// Runs a method from t = 0 to the end of the scene or to the loss of equilibrium: calls
 /// `progress(t)` before every attempt, records every accepted state (and the fields at the
-/// outputs) and the instability, and the work counters.
+/// outputs) and the instability, and the work counters. A `progress` that breaks stops the
+/// history there with [`SolverError::Interrupted`] (a caller's Ctrl-C).
 pub(crate) fn drive<S: HistoryMethod>(
     settings: S::Settings,
-    progress: &mut dyn FnMut(f64),
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<History, SolverError> {
     let mut history = History::new();
     let mut method = match S::start(settings)? {
@@ -130,7 +133,11 @@ pub(crate) fn drive<S: HistoryMethod>(
     let mut stops = StopSchedule::new(method.spec());
     record(&mut history, &method, &stops);
     while !method.finished() {
-        progress(method.time());
+        if progress(method.time()).is_break() {
+            return Err(SolverError::Interrupted {
+                time: method.time(),
+            });
+        }
         match method.step(stops.next_stop())? {
             StepOutcome::Accepted => record(&mut history, &method, &stops),
             StepOutcome::ReachedStop => {
