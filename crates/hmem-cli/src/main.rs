@@ -52,6 +52,10 @@ enum Command {
         /// Print the summary as one JSON object on stdout and write no files.
         #[arg(long)]
         summary: bool,
+        /// Also write the deformed membrane for ParaView: DIR/membrane.vtu, or for a
+        /// history DIR/membrane_t<time>.vtu per output time and DIR/membrane.pvd.
+        #[arg(long, conflicts_with = "summary")]
+        vtk: bool,
     },
     /// Trace the equilibrium curve P(λ0) through the limit point (the scene's pressure or
     /// pole stretch is ignored); write DIR/curve.csv and DIR/curve.json.
@@ -70,6 +74,10 @@ enum Command {
         /// pre-stretch (1.5 goes half as far again past the limit point).
         #[arg(long, value_name = "X", default_value_t = 1.5)]
         overshoot: f64,
+        /// Also write the deformed membrane at every point for ParaView:
+        /// DIR/membrane_<i>.vtu and DIR/membrane.pvd (the pole stretch as time).
+        #[arg(long)]
+        vtk: bool,
     },
     /// Solve a grid of variations of a base scene; write DIR/sweep.csv, one row per point
     /// (its index, the varied values, the summary columns, a status and an error message).
@@ -162,6 +170,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             scene: file,
             out,
             summary,
+            vtk,
         } => {
             let dir = out.unwrap_or_else(|| default_dir(&file));
             if !summary {
@@ -178,7 +187,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             }
             match &outcome {
                 Outcome::Equilibrium(report) => {
-                    hmem_io::write_result(&dir, &scene, report)?;
+                    hmem_io::write_result(&dir, &scene, report, vtk)?;
                     eprintln!(
                         "wrote {} and {}",
                         dir.join("result.json").display(),
@@ -187,7 +196,7 @@ fn run(command: Command) -> anyhow::Result<()> {
                     eprintln!("{}", describe(report));
                 }
                 Outcome::History(h) => {
-                    let written = hmem_io::write_history(&dir, &scene, h)?;
+                    let written = hmem_io::write_history(&dir, &scene, h, vtk)?;
                     let names: Vec<String> = written
                         .iter()
                         .map(|f| f.file_name().unwrap_or_default().to_string_lossy().into())
@@ -205,13 +214,19 @@ fn run(command: Command) -> anyhow::Result<()> {
             out,
             points,
             overshoot,
+            vtk,
         } => {
             let dir = out.unwrap_or_else(|| default_dir(&file));
             check_out(&dir)?;
             let (scene, job) = load(&file)?;
             let curve =
                 hmem_solver::curve(&job.problem, points, overshoot).with_context(|| name(&file))?;
-            hmem_io::write_curve(&dir, &scene, &curve)?;
+            let states = if vtk {
+                Some(curve_states(&job, &curve).with_context(|| name(&file))?)
+            } else {
+                None
+            };
+            hmem_io::write_curve(&dir, &scene, &curve, states.as_deref())?;
             eprintln!(
                 "wrote {} and {} ({} points); limit pressure {:.6} at pole stretch {:.6}",
                 dir.join("curve.csv").display(),
@@ -230,6 +245,30 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Sweep { .. } => unreachable!("handled in main"),
     }
     Ok(())
+}
+
+/// The equilibrium with its fields at every point of the curve (displacement control at
+/// the point's pole stretch; the flat state, where the pole stretch is the pre-stretch, is
+/// the state under P = 0), for the VTK files.
+fn curve_states(
+    job: &Job,
+    curve: &hmem_solver::Curve,
+) -> Result<Vec<hmem_solver::Equilibrium>, SolverError> {
+    curve
+        .points
+        .iter()
+        .map(|p| {
+            let problem = hmem_solver::Problem {
+                control: if p.pressure == 0.0 {
+                    hmem_solver::Control::Pressure(0.0)
+                } else {
+                    hmem_solver::Control::PoleStretch(p.pole_stretch)
+                },
+                ..job.problem.clone()
+            };
+            hmem_solver::equilibrium(&problem, None)
+        })
+        .collect()
 }
 
 /// Reads and validates the scene (`-`: from standard input): everything that can be wrong

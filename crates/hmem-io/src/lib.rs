@@ -6,6 +6,7 @@
 //! - [`units`]: the one place physical units (T, Pa) become non-dimensional;
 //! - [`result`]: the summary object and the JSON / CSV result writers, which stage their
 //!   files in a temporary directory and move them into place only when all were written;
+//! - [`vtk`]: the deformed membrane as VTK XML files for ParaView;
 //! - [`error`]: [`IoError`], whose scene errors carry the JSON path of the field at fault.
 //!
 //! The solver knows nothing of JSON; this crate knows nothing of how the solver works.
@@ -16,6 +17,7 @@ pub mod result;
 pub mod scene;
 pub mod units;
 pub mod validate;
+pub mod vtk;
 
 pub use error::{IoError, SceneError};
 pub use hmem_solver::{HistoryOutcome, Job, Outcome};

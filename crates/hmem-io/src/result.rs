@@ -21,6 +21,7 @@ use crate::error::IoError;
 use crate::output::Staging;
 use crate::scene::Scene;
 use crate::units::RESULT_UNITS;
+use crate::vtk::{MEMBRANE_PVD, Mesh, SEGMENTS, pvd};
 
 /// Columns of `curve.csv` and keys of `curve.json`'s `points`, in order.
 pub const CURVE_COLUMNS: [&str; 4] = ["pole_stretch", "pressure", "pole_height", "volume"];
@@ -220,8 +221,14 @@ pub fn outcome_summary(scene: &Scene, outcome: &Outcome) -> Value {
 }
 
 /// Writes `dir/result.json` (summary, units, limit point, fields) and `dir/fields.csv`,
-/// creating `dir` if needed; on an error `dir` is left as it was.
-pub fn write_result(dir: &Path, scene: &Scene, report: &Report) -> Result<(), IoError> {
+/// and with `vtk` the deformed membrane `dir/membrane.vtu` ([`crate::vtk`]), creating `dir`
+/// if needed; on an error `dir` is left as it was.
+pub fn write_result(
+    dir: &Path,
+    scene: &Scene,
+    report: &Report,
+    vtk: bool,
+) -> Result<(), IoError> {
     let fields = &report.equilibrium.fields;
     let mut result = Summary::of_report(scene, report).to_json();
     if let Value::Object(map) = &mut result {
@@ -232,18 +239,24 @@ pub fn write_result(dir: &Path, scene: &Scene, report: &Report) -> Result<(), Io
     let mut out = Staging::new(dir)?;
     out.write("result.json", json_text(&result).as_bytes())?;
     out.write("fields.csv", fields_csv(fields).as_bytes())?;
+    if vtk {
+        out.write("membrane.vtu", Mesh::revolve(fields, SEGMENTS).to_vtu().as_bytes())?;
+    }
     out.commit().map(|_| ())
 }
 
 /// Writes the files of a history to `dir` (created if needed) and returns their paths:
 /// `result.json` (the history summary, `units`, `limit` and `fields` of t = 0, `history`,
 /// `snapshots`, `instability`), `fields.csv` (t = 0, if there is an equilibrium then),
-/// `history.csv`, `fields_t<time>.csv` per output time reached and `fields_instability.csv`.
+/// `history.csv`, `fields_t<time>.csv` per output time reached and `fields_instability.csv`;
+/// with `vtk` also `membrane_t<time>.vtu` for t = 0 and each of those states
+/// (`membrane_instability.vtu` at t_c) and [`MEMBRANE_PVD`] listing them with their times.
 /// On an error `dir` is left as it was.
 pub fn write_history(
     dir: &Path,
     scene: &Scene,
     outcome: &HistoryOutcome,
+    vtk: bool,
 ) -> Result<Vec<PathBuf>, IoError> {
     let h = &outcome.history;
     let mut result = Summary::of_history(scene, outcome).to_json();
@@ -287,6 +300,27 @@ pub fn write_history(
             "fields_instability.csv",
             fields_csv(&state.fields).as_bytes(),
         )?;
+    }
+    if vtk {
+        let mut entries: Vec<(f64, String, &Fields)> = Vec::new();
+        if let Some(fields) = initial
+            && !h.snapshot_times.contains(&0.0)
+        {
+            entries.push((0.0, format!("membrane_t{}.vtu", csv_number(0.0)), fields));
+        }
+        for (name, t, eq) in &snapshots {
+            entries.push((*t, format!("membrane_t{name}.vtu"), &eq.fields));
+        }
+        if let Some(i) = &h.instability
+            && let Some(state) = &i.state
+        {
+            entries.push((i.time, "membrane_instability.vtu".into(), &state.fields));
+        }
+        for (_, file, fields) in &entries {
+            out.write(file, Mesh::revolve(fields, SEGMENTS).to_vtu().as_bytes())?;
+        }
+        let list: Vec<(f64, String)> = entries.iter().map(|(t, f, _)| (*t, f.clone())).collect();
+        out.write(MEMBRANE_PVD, pvd(&list).as_bytes())?;
     }
     out.commit()
 }
@@ -363,8 +397,15 @@ fn history_csv(h: &History) -> String {
 }
 
 /// Writes `dir/curve.json` (title, units, limit point, columns) and `dir/curve.csv`,
-/// creating `dir` if needed; on an error `dir` is left as it was.
-pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoError> {
+/// creating `dir` if needed, and for `states` (the equilibria of the curve's points, with
+/// their fields) `membrane_<i>.vtu` per point and [`MEMBRANE_PVD`] listing them with the
+/// pole stretch as their time; on an error `dir` is left as it was.
+pub fn write_curve(
+    dir: &Path,
+    scene: &Scene,
+    curve: &Curve,
+    states: Option<&[Equilibrium]>,
+) -> Result<(), IoError> {
     let p = &curve.points;
     let columns: Vec<(String, Vec<f64>)> = vec![
         (
@@ -396,6 +437,15 @@ pub fn write_curve(dir: &Path, scene: &Scene, curve: &Curve) -> Result<(), IoErr
     let mut out = Staging::new(dir)?;
     out.write("curve.json", json_text(&doc).as_bytes())?;
     out.write("curve.csv", csv_text(&borrowed).as_bytes())?;
+    if let Some(states) = states {
+        let mut list = Vec::new();
+        for (i, eq) in states.iter().enumerate() {
+            let file = format!("membrane_{i}.vtu");
+            out.write(&file, Mesh::revolve(&eq.fields, SEGMENTS).to_vtu().as_bytes())?;
+            list.push((eq.pole_stretch, file));
+        }
+        out.write(MEMBRANE_PVD, pvd(&list).as_bytes())?;
+    }
     out.commit().map(|_| ())
 }
 
