@@ -1,11 +1,11 @@
-"""hmem.sweep: input order, per-point failures, threads; hmem.grid."""
+"""hmem.sweep: input order, per-point failures, threads, columns, callbacks, the GIL;
+hmem.table; hmem.grid."""
 
 from __future__ import annotations
 
 import json
-import threading
-import time
 
+import numpy as np
 import pytest
 
 import hmem
@@ -52,32 +52,107 @@ def test_sweep_edge_cases():
     assert out[0].ok
 
 
-def test_sweep_releases_the_gil():
-    ticks = []
-    stop = threading.Event()
+# The GIL test runs in a child process: if a sweep kept the GIL while it solved, the
+# solving thread's callback could never take it and the child would hang (and be killed by
+# the timeout) instead of failing.
+GIL_CHILD = r"""
+import json, sys, threading
+import hmem
 
-    def ticker():
-        while not stop.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.005)
+started, released = threading.Event(), threading.Event()
+progress = []
 
-    t = threading.Thread(target=ticker)
-    t.start()
-    try:
-        # Enough work to span many ticks however fast the solver gets: four creep histories
-        # at a tight tolerance (about 0.2 s each when this was written).
-        scene = json.loads((SCENES / "creep_p10.json").read_text())
-        scene["tolerance"] = 1e-8
-        start = time.perf_counter()
-        hmem.sweep([scene] * 4, threads=2)
-        end = time.perf_counter()
-    finally:
-        stop.set()
-        t.join()
-    during = [x for x in ticks if start < x < end]
-    # The ticker thread kept running while the sweep solved.
-    assert end - start > 0.05
-    assert len(during) >= 3
+def other_thread():
+    # Python code that must run while the sweep is solving: the sweep waits for it.
+    started.wait()
+    progress.append(sum(range(1000)))
+    released.set()
+
+def callback(done, total):
+    # Called from the solving thread, with the GIL taken for the call only.
+    started.set()
+    if not released.wait(timeout=60):
+        raise AssertionError("the other Python thread did not run during the sweep")
+
+t = threading.Thread(target=other_thread)
+t.start()
+out = hmem.sweep([{"pressure": 0.3}, {"pressure": 0.6}], threads=1, callback=callback)
+t.join()
+print(json.dumps({"ok": [r.ok for r in out], "progress": progress}))
+"""
+
+
+def test_sweep_releases_the_gil_while_it_solves():
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-c", GIL_CHILD], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout) == {"ok": [True, True], "progress": [499500]}
+
+
+def test_columns_hold_the_full_values_and_nothing_else():
+    base = {"pressure": 0.1, "magnet": {"model": "qu2024", "coupling": 0.0}}
+    scenes = hmem.grid(base, pressure=[0.2, 0.9, 5.0], coupling=[-0.05, 0.05])
+    full = hmem.sweep(scenes)
+    for columns in (["volume"], ["pole_height", "limit_pressure", "error_estimate"]):
+        fast = hmem.sweep(scenes, columns=columns)
+        assert [r.ok for r in fast] == [r.ok for r in full]
+        for f, r in zip(fast, full):
+            if r.ok:
+                assert f.to_dict() == {c: r.to_dict()[c] for c in columns}
+                assert f.fields is None and f.history is None
+            else:
+                assert type(f.error) is type(r.error) and f.index == r.index
+    assert set(hmem.scalar_columns()) >= {"volume", "limit_pressure", "instability_time"}
+    with pytest.raises(ValueError, match="no column `bogus`"):
+        hmem.sweep(scenes, columns=["bogus"])
+
+
+def test_history_columns():
+    scene = json.loads((SCENES / "creep_p10.json").read_text())
+    full = hmem.run(scene)
+    (fast,) = hmem.sweep([scene], columns=["instability_time", "final_pole_height", "volume"])
+    assert fast.to_dict() == {
+        "instability_time": full.instability_time,
+        "final_pole_height": full.to_dict()["final"]["pole_height"],
+        "volume": full.volume,
+    }
+
+
+def test_callback_reports_every_point_and_its_errors_stop_the_sweep():
+    calls = []
+    scenes = [{"pressure": p} for p in (0.2, 0.4, 0.6)]
+    hmem.sweep(scenes, callback=lambda done, total: calls.append((done, total)))
+    assert calls[0] == (0, 3) and calls[-1] == (3, 3)
+    assert all(0 <= d <= t == 3 for d, t in calls)
+
+    def bad(done, total):
+        raise RuntimeError("from the callback")
+
+    with pytest.raises(RuntimeError, match="from the callback"):
+        hmem.sweep(scenes, callback=bad)
+
+
+def test_progress_without_tqdm_is_a_stderr_line(capsys):
+    hmem.sweep([{"pressure": 0.2}, {"pressure": 0.4}], progress=True)
+    err = capsys.readouterr().err
+    assert "hmem.sweep: 2 of 2 points" in err
+
+
+def test_table_has_numpy_columns_and_failures_as_nan():
+    out = hmem.sweep([{"pressure": 0.3}, {"pressure": 5.0}, {"pressure": 0.6, "bogus": 1}])
+    t = hmem.table(out)
+    assert t["pole_height"].dtype == np.float64
+    assert t["pole_height"][0] == out[0].pole_height
+    assert np.isnan(t["pole_height"][1:]).all()
+    assert list(t["status"]) == ["ok", "AboveLimitPressure", "SceneError"]
+    assert t["error"][0] == "" and "limit pressure" in t["error"][1]
+    assert len({len(v) for v in t.values()}) == 1
+    fast = hmem.table(hmem.sweep([{"pressure": 0.3}, {"pressure": 5.0}], columns=["volume"]))
+    assert set(fast) == {"volume", "status", "error"}
+    h = hmem.table([hmem.run(SCENES / "creep_p10.json")])
+    assert h["status"][0] == "instability" and h["final_time"][0] == h["instability_time"][0]
 
 
 def test_grid():

@@ -37,6 +37,11 @@ pub const EXIT_POINTS_FAILED: u8 = 3;
 /// Exit status of an interrupted sweep (128 + SIGINT, as a shell reports it).
 pub const EXIT_INTERRUPTED: u8 = 130;
 
+/// Rows solved but not yet written that the workers may hold before they wait for the
+/// writer: enough to cover an fsync of a slow disk at 40 µs a point, few enough that a
+/// writer held up (by a full disk, or a stderr pipe nobody reads) stops the solving soon.
+const ROWS_IN_FLIGHT: usize = 512;
+
 /// How progress is shown on stderr.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ProgressMode {
@@ -322,9 +327,7 @@ fn build_grid(options: &Options) -> anyhow::Result<Grid> {
         ));
     }
     let base_scene = hmem_io::load_scene(&options.base)?;
-    let base_job = base_scene
-        .to_job()
-        .map_err(|e| e.in_file(&options.base))?;
+    let base_job = base_scene.to_job().map_err(|e| e.in_file(&options.base))?;
     let base = serde_json::to_value(&base_scene).context("the base scene as JSON")?;
     let axes = options
         .vary
@@ -625,7 +628,7 @@ pub fn run(options: &Options) -> anyhow::Result<Ending> {
         .context("cannot start the threads")?;
     // Bounded, so that solving waits for a writer that is behind (a slow disk, a stderr
     // pipe nobody reads) instead of holding every row in memory.
-    let (send, receive) = mpsc::sync_channel::<(usize, String)>(1024);
+    let (send, receive) = mpsc::sync_channel::<(usize, String)>(ROWS_IN_FLIGHT);
     let grid_ref = &grid;
     let stop_ref = &*stop;
     let mut write_error = None;
@@ -668,7 +671,10 @@ pub fn run(options: &Options) -> anyhow::Result<Ending> {
                 rows.insert(index, row);
                 bar.set_position(rows.len() as u64);
                 if options.progress == ProgressMode::Lines {
-                    eprintln!("sweep: {} of {total} points done, {failed} failed", rows.len());
+                    eprintln!(
+                        "sweep: {} of {total} points done, {failed} failed",
+                        rows.len()
+                    );
                 }
             }
             bar.set_message(failed.to_string());
@@ -693,10 +699,7 @@ pub fn run(options: &Options) -> anyhow::Result<Ending> {
     }
     finish_table(&options.out, &grid, &rows)?;
     let failed = count_failed(&rows);
-    eprintln!(
-        "wrote {}: {total} points, {failed} failed",
-        csv.display()
-    );
+    eprintln!("wrote {}: {total} points, {failed} failed", csv.display());
     Ok(if failed == 0 {
         Ending::AllSucceeded
     } else {
@@ -746,7 +749,8 @@ mod tests {
 
     #[test]
     fn set_path_creates_objects_and_needs_existing_indices() {
-        let mut v = serde_json::json!({"magnet": null, "material": {"maxwell": [{"fraction": 0.5}]}});
+        let mut v =
+            serde_json::json!({"magnet": null, "material": {"maxwell": [{"fraction": 0.5}]}});
         set_path(&mut v, &parse_path("magnet.coupling").unwrap(), 0.1.into()).unwrap();
         assert_eq!(v["magnet"]["coupling"], 0.1);
         set_path(
@@ -756,7 +760,14 @@ mod tests {
         )
         .unwrap();
         assert_eq!(v["material"]["maxwell"][0]["fraction"], 0.25);
-        assert!(set_path(&mut v, &parse_path("material.maxwell[1].fraction").unwrap(), 0.1.into()).is_err());
+        assert!(
+            set_path(
+                &mut v,
+                &parse_path("material.maxwell[1].fraction").unwrap(),
+                0.1.into()
+            )
+            .is_err()
+        );
     }
 
     #[test]

@@ -223,12 +223,7 @@ pub fn outcome_summary(scene: &Scene, outcome: &Outcome) -> Value {
 /// Writes `dir/result.json` (summary, units, limit point, fields) and `dir/fields.csv`,
 /// and with `vtk` the deformed membrane `dir/membrane.vtu` ([`crate::vtk`]), creating `dir`
 /// if needed; on an error `dir` is left as it was.
-pub fn write_result(
-    dir: &Path,
-    scene: &Scene,
-    report: &Report,
-    vtk: bool,
-) -> Result<(), IoError> {
+pub fn write_result(dir: &Path, scene: &Scene, report: &Report, vtk: bool) -> Result<(), IoError> {
     let fields = &report.equilibrium.fields;
     let mut result = Summary::of_report(scene, report).to_json();
     if let Value::Object(map) = &mut result {
@@ -240,7 +235,10 @@ pub fn write_result(
     out.write("result.json", json_text(&result).as_bytes())?;
     out.write("fields.csv", fields_csv(fields).as_bytes())?;
     if vtk {
-        out.write("membrane.vtu", Mesh::revolve(fields, SEGMENTS).to_vtu().as_bytes())?;
+        out.write(
+            "membrane.vtu",
+            Mesh::revolve(fields, SEGMENTS).to_vtu().as_bytes(),
+        )?;
     }
     out.commit().map(|_| ())
 }
@@ -441,7 +439,10 @@ pub fn write_curve(
         let mut list = Vec::new();
         for (i, eq) in states.iter().enumerate() {
             let file = format!("membrane_{i}.vtu");
-            out.write(&file, Mesh::revolve(&eq.fields, SEGMENTS).to_vtu().as_bytes())?;
+            out.write(
+                &file,
+                Mesh::revolve(&eq.fields, SEGMENTS).to_vtu().as_bytes(),
+            )?;
             list.push((eq.pole_stretch, file));
         }
         out.write(MEMBRANE_PVD, pvd(&list).as_bytes())?;

@@ -135,7 +135,13 @@ impl Mesh {
             .iter()
             .map(|c| if c.len() == 3 { VTK_TRIANGLE } else { VTK_QUAD })
             .collect();
-        data_array(&mut out, "connectivity", 1, "Int64", &i64_bytes(&connectivity));
+        data_array(
+            &mut out,
+            "connectivity",
+            1,
+            "Int64",
+            &i64_bytes(&connectivity),
+        );
         data_array(&mut out, "offsets", 1, "Int64", &i64_bytes(&offsets));
         data_array(&mut out, "types", 1, "UInt8", &types);
         out.push_str("      </Cells>\n");

@@ -3,16 +3,28 @@
 //! by `hmem_io` exactly as the `hmem` command does, solved by `hmem_io::Job::run` /
 //! `hmem_solver::curve`, and summarised by `hmem_io::outcome_summary`; this crate only
 //! converts types and errors.
+//!
+//! Every solve runs on a thread of its own while the calling thread waits with the GIL
+//! released and checks for signals every [`POLL`]: Ctrl-C raises `KeyboardInterrupt` within
+//! that time, sets the stop flag that a history's progress and a sweep's next point read,
+//! and returns without waiting for the solve to notice. Progress callbacks are called from
+//! the solving thread (taking the GIL for the call), at most every [`CALLBACK_INTERVAL`].
+//! Scenes, results, failures and curves pickle (`__reduce__`), so that an executor can send
+//! them between processes.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
 
 use hmem_io::{IoError, Job, Outcome};
-use hmem_solver::{ErrorKind, Fields, SolverError as SolveError};
+use hmem_solver::{ErrorKind, Fields, Scalar, SolverError as SolveError};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use rayon::prelude::*;
 
 create_exception!(
@@ -199,6 +211,26 @@ impl PyScene {
         serde_json::to_string(&self.scene).map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
+    /// Pickles as its JSON text and file name (validated again when unpickled).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("hmem._hmem")?.getattr("_scene_from_state")?;
+        let file = self.file.as_ref().map(|f| f.display().to_string());
+        PyTuple::new(
+            py,
+            [
+                restore,
+                PyTuple::new(
+                    py,
+                    [
+                        self.to_json()?.into_pyobject(py)?.into_any(),
+                        file.into_pyobject(py)?.into_any(),
+                    ],
+                )?
+                .into_any(),
+            ],
+        )
+    }
+
     fn __repr__(&self) -> String {
         match (&self.file, &self.scene.title) {
             (Some(f), _) => format!("Scene({:?})", f.display().to_string()),
@@ -206,6 +238,15 @@ impl PyScene {
             (None, None) => "Scene(<untitled>)".into(),
         }
     }
+}
+
+/// Unpickles a `Scene` (its `__reduce__`).
+#[pyfunction]
+#[pyo3(signature = (json, file = None))]
+fn _scene_from_state(py: Python<'_>, json: &str, file: Option<PathBuf>) -> PyResult<PyScene> {
+    let mut scene = PyScene::from_text(py, json)?;
+    scene.file = file;
+    Ok(scene)
 }
 
 /// The fields of one equilibrium as a dict of float64 arrays on the reference radii `R`,
@@ -283,6 +324,26 @@ impl PyResult_ {
             fields,
             history,
             snapshots,
+        })
+    }
+
+    /// A result of only the summary `columns` (`hmem.sweep(columns=...)`): no fields.
+    fn of_scalars(py: Python<'_>, columns: &[Scalar], values: &[Option<f64>]) -> PyResult<Self> {
+        let map: serde_json::Map<String, serde_json::Value> = columns
+            .iter()
+            .zip(values)
+            .map(|(c, v)| (c.name().to_string(), serde_json::json!(v)))
+            .collect();
+        let summary_json = serde_json::Value::Object(map).to_string();
+        let summary = json_loads(py, &summary_json)?
+            .cast_into::<PyDict>()?
+            .unbind();
+        Ok(Self {
+            summary_json,
+            summary,
+            fields: None,
+            history: None,
+            snapshots: None,
         })
     }
 
@@ -391,6 +452,31 @@ impl PyResult_ {
         self.get(py, "instability_time")
     }
 
+    /// Pickles as the summary's JSON text and the arrays.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("hmem._hmem")?.getattr("_result_from_state")?;
+        let opt = |x: &Option<Py<PyDict>>| -> Bound<'py, PyAny> {
+            x.as_ref().map_or_else(
+                || py.None().into_bound(py),
+                |d| d.bind(py).clone().into_any(),
+            )
+        };
+        let snapshots = self.snapshots.as_ref().map_or_else(
+            || py.None().into_bound(py),
+            |d| d.bind(py).clone().into_any(),
+        );
+        let args = PyTuple::new(
+            py,
+            [
+                self.summary_json.clone().into_pyobject(py)?.into_any(),
+                opt(&self.fields),
+                opt(&self.history),
+                snapshots,
+            ],
+        )?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let s = self.summary.bind(py);
         let get = |k: &str| -> PyResult<String> {
@@ -414,6 +500,27 @@ impl PyResult_ {
     }
 }
 
+/// Unpickles a `Result` (its `__reduce__`).
+#[pyfunction]
+fn _result_from_state(
+    py: Python<'_>,
+    summary_json: String,
+    fields: Option<Py<PyDict>>,
+    history: Option<Py<PyDict>>,
+    snapshots: Option<Py<PyList>>,
+) -> PyResult<PyResult_> {
+    let summary = json_loads(py, &summary_json)?
+        .cast_into::<PyDict>()?
+        .unbind();
+    Ok(PyResult_ {
+        summary_json,
+        summary,
+        fields,
+        history,
+        snapshots,
+    })
+}
+
 /// A failed point of `hmem.sweep`: `.error` is the exception that `hmem.run` would have
 /// raised, `.index` the point's position.
 #[pyclass(frozen, module = "hmem", name = "Failure")]
@@ -426,6 +533,26 @@ struct PyFailure {
 
 #[pymethods]
 impl PyFailure {
+    /// `Failure(error, index)`: what a sweep puts in place of a point that failed.
+    #[new]
+    fn new(error: Py<PyAny>, index: usize) -> Self {
+        Self { error, index }
+    }
+
+    /// Pickles as `Failure(error, index)` (the exception pickles with its attributes).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let me = slf.get();
+        let args = PyTuple::new(
+            py,
+            [
+                me.error.bind(py).clone(),
+                me.index.into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+
     /// Always False (a `Result` has True).
     #[getter]
     fn ok(&self) -> bool {
@@ -466,8 +593,51 @@ struct PyCurve {
     limit_pole_stretch: f64,
 }
 
+/// Unpickles a `Curve` (its `__reduce__`).
+#[pyfunction]
+fn _curve_from_state(
+    py: Python<'_>,
+    pole_stretch: Py<PyArray1<f64>>,
+    pressure: Py<PyArray1<f64>>,
+    pole_height: Py<PyArray1<f64>>,
+    volume: Py<PyArray1<f64>>,
+    limit: Py<PyDict>,
+) -> PyResult<PyCurve> {
+    let l = limit.bind(py);
+    let get = |k: &str| -> PyResult<f64> {
+        l.get_item(k)?
+            .ok_or_else(|| PyValueError::new_err(format!("a curve's limit has no `{k}`")))?
+            .extract()
+    };
+    Ok(PyCurve {
+        limit_pressure: get("pressure")?,
+        limit_pole_stretch: get("pole_stretch")?,
+        pole_stretch,
+        pressure,
+        pole_height,
+        volume,
+        limit,
+    })
+}
+
 #[pymethods]
 impl PyCurve {
+    /// Pickles as its arrays and limit point.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("hmem._hmem")?.getattr("_curve_from_state")?;
+        let args = PyTuple::new(
+            py,
+            [
+                self.pole_stretch.bind(py).clone().into_any(),
+                self.pressure.bind(py).clone().into_any(),
+                self.pole_height.bind(py).clone().into_any(),
+                self.volume.bind(py).clone().into_any(),
+                self.limit.bind(py).clone().into_any(),
+            ],
+        )?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+
     fn __len__(&self, py: Python<'_>) -> usize {
         self.pressure.bind(py).len().unwrap_or(0)
     }
@@ -482,36 +652,208 @@ impl PyCurve {
     }
 }
 
+/// How often the waiting thread checks for signals (Ctrl-C latency).
+const POLL: Duration = Duration::from_millis(20);
+
+/// The least time between two calls of a progress callback (the first and the last
+/// progress are always reported).
+const CALLBACK_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Runs `work` on a thread of its own and waits for it with the GIL released, checking
+/// for signals every [`POLL`]. On a signal (Ctrl-C: `KeyboardInterrupt`) `stop` is set, so
+/// that the work ends at its next check, and the error is returned at once.
+fn interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    stop: &Arc<AtomicBool>,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> PyResult<T> {
+    let (send, receive) = mpsc::channel();
+    std::thread::Builder::new()
+        .name("hmem-solve".into())
+        .spawn(move || {
+            let _ = send.send(work());
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    // A receiver is not Sync; the mutex makes a reference to it sendable to `detach`.
+    let receive = Mutex::new(receive);
+    loop {
+        let received = py.detach(|| match receive.lock() {
+            Ok(r) => r.recv_timeout(POLL),
+            Err(_) => Err(mpsc::RecvTimeoutError::Disconnected),
+        });
+        match received {
+            Ok(value) => return Ok(value),
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err(
+                    "the solver thread ended without a result",
+                ));
+            }
+        }
+    }
+}
+
+/// A Python progress callback called from a solving thread: rate-limited, with the first
+/// error it raises kept (and the work stopped) to be raised by the caller.
+struct Callback {
+    function: Option<Py<PyAny>>,
+    last: Mutex<Option<Instant>>,
+    error: Mutex<Option<PyErr>>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Callback {
+    fn new(function: Option<Py<PyAny>>, stop: &Arc<AtomicBool>) -> Self {
+        Self {
+            function,
+            last: Mutex::new(None),
+            error: Mutex::new(None),
+            stop: Arc::clone(stop),
+        }
+    }
+
+    /// Calls `function(a, b)` unless it was called less than [`CALLBACK_INTERVAL`] ago
+    /// (`force`: call anyway).
+    fn call(&self, a: f64, b: f64, force: bool, as_int: bool) {
+        let Some(function) = &self.function else {
+            return;
+        };
+        {
+            let Ok(mut last) = self.last.lock() else {
+                return;
+            };
+            let now = Instant::now();
+            if !force && last.is_some_and(|l| now.duration_since(l) < CALLBACK_INTERVAL) {
+                return;
+            }
+            *last = Some(now);
+        }
+        Python::attach(|py| {
+            let called = if as_int {
+                function.call1(py, (a as usize, b as usize))
+            } else {
+                function.call1(py, (a, b))
+            };
+            if let Err(e) = called {
+                self.stop.store(true, Ordering::Relaxed);
+                if let Ok(mut slot) = self.error.lock() {
+                    slot.get_or_insert(e);
+                }
+            }
+        });
+    }
+
+    fn take_error(&self) -> Option<PyErr> {
+        self.error.lock().ok().and_then(|mut e| e.take())
+    }
+}
+
+/// A stop flag read as a history's progress.
+fn until(stop: &AtomicBool) -> ControlFlow<()> {
+    if stop.load(Ordering::Relaxed) {
+        ControlFlow::Break(())
+    } else {
+        ControlFlow::Continue(())
+    }
+}
+
+/// The solver's error, or `KeyboardInterrupt` for a solve stopped by the flag.
+fn solve_error(py: Python<'_>, e: SolveError) -> PyErr {
+    if matches!(e, SolveError::Interrupted { .. }) {
+        return PyKeyboardInterrupt::new_err(e.to_string());
+    }
+    solver_error(py, e)
+}
+
+/// Parses summary column names.
+fn parse_columns(columns: Option<Vec<String>>) -> PyResult<Option<Vec<Scalar>>> {
+    columns
+        .map(|names| {
+            names
+                .iter()
+                .map(|n| {
+                    Scalar::from_name(n).ok_or_else(|| {
+                        let all: Vec<&str> = Scalar::ALL.iter().map(|s| s.name()).collect();
+                        PyValueError::new_err(format!(
+                            "no column `{n}` (there are {})",
+                            all.join(", ")
+                        ))
+                    })
+                })
+                .collect()
+        })
+        .transpose()
+}
+
 /// Solves a scene (a `Scene` or anything `Scene(...)` accepts), as `hmem run` does, with
-/// the GIL released. Raises `SceneError`, `AboveLimitPressure` or `SolverError`.
+/// the GIL released; Ctrl-C raises `KeyboardInterrupt` (a history stops at its next step).
+/// `callback(t, end)` is called from the solving thread as a history goes. Raises
+/// `SceneError`, `AboveLimitPressure` or `SolverError`.
 #[pyfunction]
-fn run(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<PyResult_> {
+#[pyo3(signature = (scene, callback = None))]
+fn _run(
+    py: Python<'_>,
+    scene: &Bound<'_, PyAny>,
+    callback: Option<Py<PyAny>>,
+) -> PyResult<PyResult_> {
     let scene = PyScene::extract(scene)?;
-    let job = &scene.job;
-    let outcome = py
-        .detach(|| job.run(&mut |_| {}))
-        .map_err(|e| solver_error(py, e))?;
+    let job = scene.job.clone();
+    let end = job.history.as_ref().map_or(0.0, |h| h.end);
+    let stop = Arc::new(AtomicBool::new(false));
+    let cb = Arc::new(Callback::new(callback, &stop));
+    let (flag, report) = (Arc::clone(&stop), Arc::clone(&cb));
+    let outcome = interruptible(py, &stop, move || {
+        let outcome = job.run_until(&mut |t| {
+            report.call(t, end, false, false);
+            until(&flag)
+        });
+        if outcome.is_ok() && end > 0.0 {
+            report.call(end, end, true, false);
+        }
+        outcome
+    })?;
+    if let Some(e) = cb.take_error() {
+        return Err(e);
+    }
+    let outcome = outcome.map_err(|e| solve_error(py, e))?;
     PyResult_::build(py, &scene.scene, &outcome)
 }
 
 /// Traces the equilibrium curve through the limit point, as `hmem curve` does (the scene's
 /// pressure or pole stretch is ignored): `points` in [2, 100000], the flat state included;
 /// `overshoot` > 0 is how far to go as a multiple of the limit point's pole stretch minus
-/// the pre-stretch.
+/// the pre-stretch. `callback(done, points)` is called from the solving thread as points
+/// are traced. Ctrl-C raises `KeyboardInterrupt`.
 #[pyfunction]
-#[pyo3(signature = (scene, points = 81, overshoot = 1.5))]
+#[pyo3(signature = (scene, points = 81, overshoot = 1.5, callback = None))]
 fn curve(
     py: Python<'_>,
     scene: &Bound<'_, PyAny>,
     points: usize,
     overshoot: f64,
+    callback: Option<Py<PyAny>>,
 ) -> PyResult<PyCurve> {
     // `hmem_solver::curve` checks `points` and `overshoot` (a ValueError here).
     let scene = PyScene::extract(scene)?;
-    let problem = &scene.job.problem;
-    let c = py
-        .detach(|| hmem_solver::curve(problem, points, overshoot))
-        .map_err(|e| solver_error(py, e))?;
+    let problem = scene.job.problem.clone();
+    let stop = Arc::new(AtomicBool::new(false));
+    let cb = Arc::new(Callback::new(callback, &stop));
+    let (flag, report) = (Arc::clone(&stop), Arc::clone(&cb));
+    let c = interruptible(py, &stop, move || {
+        hmem_solver::curve_until(&problem, points, overshoot, &mut |done| {
+            report.call(done as f64, points as f64, done == 1, true);
+            until(&flag)
+        })
+    })?;
+    if let Some(e) = cb.take_error() {
+        return Err(e);
+    }
+    let c = c.map_err(|e| solve_error(py, e))?;
     let col = |get: fn(&hmem_solver::CurvePoint) -> f64| {
         c.points
             .iter()
@@ -536,29 +878,43 @@ fn curve(
     })
 }
 
+/// What a sweep computes per point: the full outcome, or only some columns.
+enum PointResult {
+    Full(Outcome),
+    Scalars(Vec<Option<f64>>),
+}
+
 /// Solves many scenes in parallel on `threads` threads (default: the available cores,
-/// at most one per scene) with the GIL released. Returns a list in input order holding a
-/// `Result` per solved point and a `Failure` (with `.error`) per point that failed: a bad
-/// scene or a solver error does not stop the sweep.
+/// at most one per scene) with the GIL released (`hmem.sweep` without an executor).
+/// Returns a list in input order holding a `Result` per solved point and a `Failure`
+/// (with `.error`) per point that failed: a bad scene or a solver error does not stop the
+/// sweep. With `columns`, each `Result` holds only those summary values, and only what
+/// they need is computed. `callback(done, total)` is called from a solving thread as
+/// points finish. Ctrl-C raises `KeyboardInterrupt`.
 #[pyfunction]
-#[pyo3(signature = (scenes, threads = None))]
-fn sweep<'py>(
+#[pyo3(signature = (scenes, threads = None, columns = None, callback = None))]
+fn _sweep<'py>(
     py: Python<'py>,
     scenes: &Bound<'py, PyAny>,
     threads: Option<usize>,
+    columns: Option<Vec<String>>,
+    callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
     }
+    let columns = parse_columns(columns)?;
     // Parse and validate with the GIL held; a bad scene is a failed point.
     let mut parsed: Vec<std::result::Result<PyScene, PyErr>> = Vec::new();
     for item in scenes.try_iter()? {
         parsed.push(PyScene::extract(&item?));
     }
-    let jobs: Vec<Option<&Job>> = parsed
-        .iter()
-        .map(|p| p.as_ref().ok().map(|s| &s.job))
-        .collect();
+    let jobs: Arc<Vec<Option<Job>>> = Arc::new(
+        parsed
+            .iter()
+            .map(|p| p.as_ref().ok().map(|s| s.job.clone()))
+            .collect(),
+    );
     // Solve on rayon's global pool, or on a pool of `threads` threads if given; the
     // indexed parallel collect keeps the input order, and an unparsed scene stays `None`.
     let pool = match threads {
@@ -570,23 +926,56 @@ fn sweep<'py>(
                 .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
         ),
     };
-    let outcomes: Vec<Option<std::result::Result<Outcome, SolveError>>> = py.detach(|| {
-        let solve = || {
-            jobs.par_iter()
-                .map(|job| job.map(|job| job.run(&mut |_| {})))
-                .collect()
-        };
-        match &pool {
-            Some(pool) => pool.install(solve),
-            None => solve(),
-        }
-    });
+    let stop = Arc::new(AtomicBool::new(false));
+    let cb = Arc::new(Callback::new(callback, &stop));
+    let total = jobs.len();
+    cb.call(0.0, total as f64, true, true);
+    let (flag, report, wanted) = (Arc::clone(&stop), Arc::clone(&cb), columns.clone());
+    let work = Arc::clone(&jobs);
+    let outcomes: Vec<Option<std::result::Result<PointResult, SolveError>>> =
+        interruptible(py, &stop, move || {
+            let done = AtomicUsize::new(0);
+            let solve = || {
+                work.par_iter()
+                    .map(|job| {
+                        let job = job.as_ref()?;
+                        if flag.load(Ordering::Relaxed) {
+                            return Some(Err(SolveError::Interrupted { time: 0.0 }));
+                        }
+                        let result = match &wanted {
+                            None => job.run_until(&mut |_| until(&flag)).map(PointResult::Full),
+                            Some(c) => job
+                                .scalars(c, &mut |_| until(&flag))
+                                .map(PointResult::Scalars),
+                        };
+                        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        report.call(n as f64, total as f64, n == total, true);
+                        Some(result)
+                    })
+                    .collect()
+            };
+            match &pool {
+                Some(pool) => pool.install(solve),
+                None => solve(),
+            }
+        })?;
+    if let Some(e) = cb.take_error() {
+        return Err(e);
+    }
+    if stop.load(Ordering::Relaxed) {
+        return Err(PyKeyboardInterrupt::new_err("the sweep was interrupted"));
+    }
     let out = PyList::empty(py);
     for (index, (p, outcome)) in parsed.into_iter().zip(outcomes).enumerate() {
         let item: std::result::Result<PyResult_, PyErr> = match (p, outcome) {
             (Err(e), _) => Err(e),
-            (Ok(scene), Some(Ok(outcome))) => PyResult_::build(py, &scene.scene, &outcome),
-            (Ok(_), Some(Err(e))) => Err(solver_error(py, e)),
+            (Ok(scene), Some(Ok(PointResult::Full(outcome)))) => {
+                PyResult_::build(py, &scene.scene, &outcome)
+            }
+            (Ok(_), Some(Ok(PointResult::Scalars(values)))) => {
+                PyResult_::of_scalars(py, columns.as_deref().unwrap_or_default(), &values)
+            }
+            (Ok(_), Some(Err(e))) => Err(solve_error(py, e)),
             (Ok(_), None) => Err(PyRuntimeError::new_err("the point was not solved")),
         };
         match item {
@@ -603,6 +992,12 @@ fn sweep<'py>(
     Ok(out)
 }
 
+/// The names of the summary columns `hmem.sweep(columns=...)` takes, in order.
+#[pyfunction]
+fn scalar_columns() -> Vec<&'static str> {
+    Scalar::ALL.iter().map(|s| s.name()).collect()
+}
+
 #[pymodule]
 fn _hmem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -613,8 +1008,12 @@ fn _hmem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyResult_>()?;
     m.add_class::<PyFailure>()?;
     m.add_class::<PyCurve>()?;
-    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(curve, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(scalar_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(_scene_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(_result_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(_curve_from_state, m)?)?;
     Ok(())
 }

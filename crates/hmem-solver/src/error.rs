@@ -72,6 +72,8 @@ pub enum SolverError {
          magnet term may be compressing the membrane"
     )]
     CompressedPole { pole_stretch: f64, stress: f64 },
+    /// The caller's progress callback stopped a history at time `time` (for a curve: after
+    /// `time` points).
     #[error("interrupted at t = {time}")]
     Interrupted { time: f64 },
     #[error("root finding for {what} did not converge in {evaluations} shots")]

@@ -49,7 +49,7 @@ pub use internal::{InternalState, Unrelaxed};
 pub use meridian::{Meridian, RimState};
 pub use method::Method;
 pub use problem::{
-    Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, equilibrium,
+    Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, curve_until, equilibrium,
     equilibrium_paper, history, history_until, limit_point, solve, solve_with_limit,
 };
 pub use program::Program;

@@ -93,7 +93,13 @@ trait TypedSolver {
     fn equilibrium(&self, problem: &Problem, hint: Option<f64>)
     -> Result<Equilibrium, SolverError>;
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
-    fn curve(&self, problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError>;
+    fn curve(
+        &self,
+        problem: &Problem,
+        n: usize,
+        overshoot: f64,
+        progress: &mut dyn FnMut(usize) -> ControlFlow<()>,
+    ) -> Result<Curve, SolverError>;
     fn paper_equilibrium(
         &self,
         problem: &Problem,
@@ -175,10 +181,16 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
     }
 
-    fn curve(&self, problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
+    fn curve(
+        &self,
+        problem: &Problem,
+        n: usize,
+        overshoot: f64,
+        progress: &mut dyn FnMut(usize) -> ControlFlow<()>,
+    ) -> Result<Curve, SolverError> {
         let m = self.membrane(problem);
         with_shooting(problem, &m, problem.tolerance, |s| {
-            curve_on(s, problem.prestretch, n, overshoot)
+            curve_on(s, problem.prestretch, n, overshoot, progress)
         })
     }
 
@@ -340,8 +352,20 @@ fn equilibrium_with<M: MagnetTerm>(
 /// Traces the equilibrium curve with `n` points from the flat state to `overshoot` times the
 /// limit pole stretch (past the limit point).
 pub fn curve(problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
+    curve_until(problem, n, overshoot, &mut |_| ControlFlow::Continue(()))
+}
+
+/// [`curve`] with a `progress` called with the number of points done (after the limit
+/// point is found, and after each point); when it returns `Break` the curve ends with
+/// [`SolverError::Interrupted`] (its `time` is the number of points done).
+pub fn curve_until(
+    problem: &Problem,
+    n: usize,
+    overshoot: f64,
+    progress: &mut dyn FnMut(usize) -> ControlFlow<()>,
+) -> Result<Curve, SolverError> {
     rules::curve(n, overshoot)?;
-    typed(problem).curve(problem, n, overshoot)
+    typed(problem).curve(problem, n, overshoot, progress)
 }
 
 fn solve_at<M: MagnetTerm>(
@@ -398,6 +422,7 @@ fn curve_on<M: MagnetTerm>(
     k: f64,
     n: usize,
     overshoot: f64,
+    progress: &mut dyn FnMut(usize) -> ControlFlow<()>,
 ) -> Result<Curve, SolverError> {
     let limit = s.limit_point()?;
     let end = k + overshoot * (limit.pole_stretch - k);
@@ -414,6 +439,9 @@ fn curve_on<M: MagnetTerm>(
     }];
     let mut hint = None;
     for i in 1..n {
+        if progress(i).is_break() {
+            return Err(SolverError::Interrupted { time: i as f64 });
+        }
         let l0 = start + (end - start) * i as f64 / (n - 1) as f64;
         let p = s.pressure_at(l0, hint)?;
         hint = Some(p);

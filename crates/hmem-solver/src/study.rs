@@ -316,17 +316,15 @@ impl Job {
             })
         };
         match solved {
-            Err(SolverError::AboveLimitPressure { .. }) if self.history.is_some() => {
-                Ok(Initial {
-                    equilibrium: None,
-                    limit: if needs.limit_point || needs.error_estimate {
-                        Some(crate::limit_point(&self.problem)?)
-                    } else {
-                        None
-                    },
-                    error_estimate: None,
-                })
-            }
+            Err(SolverError::AboveLimitPressure { .. }) if self.history.is_some() => Ok(Initial {
+                equilibrium: None,
+                limit: if needs.limit_point || needs.error_estimate {
+                    Some(crate::limit_point(&self.problem)?)
+                } else {
+                    None
+                },
+                error_estimate: None,
+            }),
             other => other,
         }
     }

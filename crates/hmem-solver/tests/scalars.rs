@@ -57,13 +57,16 @@ fn from_outcome(o: &Outcome, c: Scalar) -> Option<f64> {
         match i {
             Some(i) => i.state.as_ref().map(|s| (i.time, s.clone())),
             None => h.history.final_point().map(|p| {
-                (p.time, hmem_solver::Equilibrium {
-                    pressure: p.pressure,
-                    pole_stretch: p.pole_stretch,
-                    pole_height: p.pole_height,
-                    volume: p.volume,
-                    fields: Default::default(),
-                })
+                (
+                    p.time,
+                    hmem_solver::Equilibrium {
+                        pressure: p.pressure,
+                        pole_stretch: p.pole_stretch,
+                        pole_height: p.pole_height,
+                        volume: p.volume,
+                        fields: Default::default(),
+                    },
+                )
             }),
         }
     });
@@ -120,7 +123,10 @@ fn names_round_trip_and_needs_follow_the_columns() {
         assert_eq!(Scalar::from_name(c.name()), Some(c));
     }
     assert_eq!(Scalar::from_name("bogus"), None);
-    assert_eq!(Needs::of(&[Scalar::Volume, Scalar::PoleHeight]), Needs::default());
+    assert_eq!(
+        Needs::of(&[Scalar::Volume, Scalar::PoleHeight]),
+        Needs::default()
+    );
     assert!(Needs::of(&[Scalar::LimitPressure]).limit_point);
     assert!(!Needs::of(&[Scalar::LimitPressure]).error_estimate);
     assert!(Needs::of(&[Scalar::ErrorEstimate]).error_estimate);
@@ -151,7 +157,10 @@ fn a_progress_that_breaks_stops_the_history_at_its_step() {
             }
         })
         .unwrap_err();
-    assert!(matches!(e, SolverError::Interrupted { time } if time > 0.0), "{e}");
+    assert!(
+        matches!(e, SolverError::Interrupted { time } if time > 0.0),
+        "{e}"
+    );
     assert_eq!(calls, 3);
     assert_eq!(e.kind(), hmem_solver::ErrorKind::Interrupted);
 }

@@ -6,14 +6,29 @@ The scene format is docs/scene.md; scenes are parsed and validated exactly as by
 >>> import hmem
 >>> r = hmem.run({"pressure": 0.6})
 >>> r.pole_stretch, r.fields["z"].shape          # doctest: +SKIP
+
+Every solve releases the GIL and stops on Ctrl-C (``KeyboardInterrupt``) within a fraction
+of a second. :func:`sweep` runs many scenes on threads, or through any
+``concurrent.futures.Executor`` (a ``ProcessPoolExecutor``, a Dask cluster's
+``Client.get_executor()``) in chunks sized so that scheduling costs under a tenth of the
+work; scenes, results and failures pickle. :func:`table` turns results into numpy columns.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import copy
 import itertools
-from typing import Any, Iterable, Mapping, Sequence
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
+import numpy as np
+
+from . import _hmem
 from ._hmem import (
     AboveLimitPressure,
     Curve,
@@ -23,12 +38,12 @@ from ._hmem import (
     SceneError,
     SolverError,
     curve,
-    run,
-    sweep,
+    scalar_columns,
 )
 
 __all__ = [
     "AboveLimitPressure",
+    "ChunkPlan",
     "Curve",
     "Failure",
     "Result",
@@ -37,9 +52,323 @@ __all__ = [
     "SolverError",
     "curve",
     "grid",
+    "plan_chunks",
     "run",
+    "scalar_columns",
     "sweep",
+    "table",
 ]
+
+#: The share of an executor's work that scheduling may cost; chunks are sized for it.
+OVERHEAD_BUDGET = 0.1
+
+
+class _Progress:
+    """A progress display: tqdm when it is installed, else one stderr line rewritten."""
+
+    def __init__(self, total: float, unit: str, label: str) -> None:
+        self.total, self.unit, self.label, self.shown = total, unit, label, 0.0
+        try:
+            from tqdm.auto import tqdm  # type: ignore[import-not-found]
+        except ImportError:
+            self.bar = None
+        else:
+            self.bar = tqdm(total=total, unit=unit, desc=label)
+
+    def update(self, done: float, total: float) -> None:
+        if self.bar is not None:
+            self.bar.update(done - self.shown)
+        else:
+            sys.stderr.write(f"\r{self.label}: {done:g} of {total:g} {self.unit}")
+            sys.stderr.flush()
+        self.shown = done
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        else:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _callbacks(
+    progress: bool, callback: Callable[[Any, Any], Any] | None, total: float, unit: str, label: str
+) -> tuple[Callable[[Any, Any], Any] | None, _Progress | None]:
+    bar = _Progress(total, unit, label) if progress else None
+    if bar is None:
+        return callback, None
+
+    def both(done: Any, total: Any) -> None:
+        bar.update(done, total)
+        if callback is not None:
+            callback(done, total)
+
+    return both, bar
+
+
+def run(
+    scene: Any, *, progress: bool = False, callback: Callable[[float, float], Any] | None = None
+) -> Result:
+    """Solves a scene (a :class:`Scene` or anything ``Scene(...)`` accepts) as ``hmem run``.
+
+    For a history, ``callback(t, end)`` is called as it goes (at most every 0.1 s, from the
+    solving thread) and ``progress=True`` shows a bar. Ctrl-C raises ``KeyboardInterrupt``.
+    Raises :class:`SceneError`, :class:`AboveLimitPressure` or :class:`SolverError`.
+    """
+    if not progress:
+        return _hmem._run(scene, callback)
+    s = scene if isinstance(scene, Scene) else Scene(scene)
+    end = float(s.to_dict()["time"]["end"]) if s.is_history else 0.0
+    cb, bar = _callbacks(True, callback, end, "t*", "hmem.run")
+    try:
+        return _hmem._run(s, cb)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+@dataclass(frozen=True)
+class ChunkPlan:
+    """How :func:`sweep` splits points for an executor.
+
+    ``overhead_s`` is the measured round trip of an empty task, ``point_s`` the measured
+    time of one point; ``chunksize`` makes ``overhead_s <= OVERHEAD_BUDGET * chunksize *
+    point_s`` unless that would leave a worker without a chunk (``capped``).
+    """
+
+    chunksize: int
+    overhead_s: float
+    point_s: float
+    workers: int
+    capped: bool
+
+    @property
+    def overhead_share(self) -> float:
+        """The planned share of scheduling in the work of one chunk."""
+        return self.overhead_s / (self.overhead_s + self.chunksize * self.point_s)
+
+
+def _noop(x: Any) -> Any:
+    return x
+
+
+def _workers(executor: concurrent.futures.Executor) -> int:
+    """The executor's number of workers, as far as it says."""
+    n = getattr(executor, "_max_workers", None)
+    if isinstance(n, int) and n > 0:
+        return n
+    client = getattr(executor, "_client", None)  # dask.distributed's ClientExecutor
+    if client is not None:
+        try:
+            return max(1, sum(client.nthreads().values()))
+        except Exception:  # noqa: BLE001 - any failure means "unknown"
+            pass
+    return os.cpu_count() or 1
+
+
+def _sweep_chunk(scenes: list[Any], columns: list[str] | None) -> list[Any]:
+    """One chunk in a worker: on one thread (a worker's other chunks use the other cores)."""
+    return _hmem._sweep(scenes, 1, columns, None)
+
+
+def plan_chunks(
+    executor: concurrent.futures.Executor,
+    point_s: float,
+    n: int,
+    workers: int | None = None,
+) -> ChunkPlan:
+    """Measures the executor's task round trip and sizes chunks of points of ``point_s``."""
+    # The first task may start the workers; the next ones measure the round trip. Each
+    # task's argument differs, or Dask (pure tasks by default) would answer from its cache.
+    executor.submit(_noop, time.perf_counter_ns()).result()
+    trips = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        executor.submit(_noop, time.perf_counter_ns()).result()
+        trips.append(time.perf_counter() - t0)
+    overhead = sorted(trips)[len(trips) // 2]
+    workers = workers or _workers(executor)
+    want = max(1, math.ceil(overhead * (1 - OVERHEAD_BUDGET) / (OVERHEAD_BUDGET * max(point_s, 1e-9))))
+    share = max(1, math.ceil(n / workers))
+    return ChunkPlan(
+        chunksize=min(want, share),
+        overhead_s=overhead,
+        point_s=point_s,
+        workers=workers,
+        capped=share < want,
+    )
+
+
+def _sendable(scene: Any) -> Any:
+    """A scene in the form sent to workers: a ``Scene``, a dict or a JSON text as it is (the
+    worker validates it; a ``Scene`` pickles as its JSON text), a path read here into a
+    ``Scene`` (a worker may not see the file). An unreadable or bad file is its error."""
+    if isinstance(scene, (Scene, Mapping)) or (isinstance(scene, str) and scene.lstrip().startswith("{")):
+        return scene
+    try:
+        return Scene(scene)
+    except (SceneError, OSError, TypeError) as e:
+        return e
+
+
+#: Points solved here to time a point before chunks are sized (they are kept).
+CALIBRATION_POINTS = 4
+
+
+def sweep(
+    scenes: Iterable[Any],
+    threads: int | None = None,
+    *,
+    executor: concurrent.futures.Executor | None = None,
+    columns: Sequence[str] | None = None,
+    progress: bool = False,
+    callback: Callable[[int, int], Any] | None = None,
+    chunksize: int | None = None,
+) -> list[Result | Failure]:
+    """Solves many scenes; a list in input order, a :class:`Failure` in place of a point
+    that failed (a bad scene or a solver error does not stop the sweep).
+
+    Without ``executor``, points run on ``threads`` threads (default: the cores) of this
+    process with the GIL released. With an ``executor`` (``concurrent.futures``-like:
+    ``ProcessPoolExecutor``, ``dask.distributed.Client(...).get_executor()``), points are
+    sent in chunks of ``chunksize`` (default: :func:`plan_chunks`, scheduling under 10 % of
+    the work), each solved on one thread of a worker.
+
+    ``columns`` (names from :func:`scalar_columns`, e.g. ``["volume"]``) keeps only those
+    summary values in each result and computes only what they need (no limit point or error
+    estimate unless asked): the fast way to map a design space. ``progress=True`` shows a
+    bar (tqdm if installed, else a stderr line); ``callback(done, total)`` is called as
+    points finish. Ctrl-C raises ``KeyboardInterrupt`` (pending chunks are cancelled).
+    """
+    if threads == 0:
+        raise ValueError("threads must be at least 1")
+    cols = None if columns is None else [str(c) for c in columns]
+    if executor is None:
+        items = list(scenes)
+        cb, bar = _callbacks(progress, callback, len(items), "points", "hmem.sweep")
+        try:
+            return _hmem._sweep(items, threads, cols, cb)
+        finally:
+            if bar is not None:
+                bar.close()
+    return _sweep_executor(list(scenes), executor, cols, progress, callback, chunksize)
+
+
+def _sweep_executor(
+    items: list[Any],
+    executor: concurrent.futures.Executor,
+    columns: list[str] | None,
+    progress: bool,
+    callback: Callable[[int, int], Any] | None,
+    chunksize: int | None,
+) -> list[Result | Failure]:
+    if columns is not None:
+        known = set(scalar_columns())
+        bad = [c for c in columns if c not in known]
+        if bad:
+            raise ValueError(f"no column {bad[0]!r} (there are {', '.join(scalar_columns())})")
+    n = len(items)
+    out: list[Result | Failure | None] = [None] * n
+    scenes = [_sendable(s) for s in items]
+    todo = []
+    for i, s in enumerate(scenes):
+        if isinstance(s, BaseException):
+            out[i] = Failure(s, i)
+        else:
+            todo.append(i)
+    cb, bar = _callbacks(progress, callback, n, "points", "hmem.sweep")
+    done = n - len(todo)
+    try:
+        if todo and chunksize is None:
+            # A few points solved here time the work of a point (and are kept).
+            first, todo = todo[:CALIBRATION_POINTS], todo[CALIBRATION_POINTS:]
+            t0 = time.perf_counter()
+            solved = _hmem._sweep([scenes[i] for i in first], 1, columns, None)
+            point_s = (time.perf_counter() - t0) / len(first)
+            for i, r in zip(first, solved):
+                out[i] = _placed(r, i)
+            done += len(first)
+            chunksize = plan_chunks(executor, point_s, len(todo)).chunksize
+        if cb is not None:
+            cb(done, n)
+        size = max(1, chunksize or 1)
+        chunks = [todo[k : k + size] for k in range(0, len(todo), size)]
+        futures = {
+            executor.submit(_sweep_chunk, [scenes[i] for i in chunk], columns): chunk
+            for chunk in chunks
+        }
+        try:
+            for future in concurrent.futures.as_completed(futures):
+                chunk = futures[future]
+                for i, r in zip(chunk, future.result()):
+                    out[i] = _placed(r, i)
+                done += len(chunk)
+                if cb is not None:
+                    cb(done, n)
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+    finally:
+        if bar is not None:
+            bar.close()
+    return out  # type: ignore[return-value]
+
+
+def _placed(r: Result | Failure, index: int) -> Result | Failure:
+    """A chunk's result at its index in the whole sweep."""
+    if isinstance(r, Failure) and r.index != index:
+        return Failure(r.error, index)
+    return r
+
+
+def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(_flatten(v, f"{key}_"))
+        elif k == "wrinkled" and isinstance(v, list):
+            out["wrinkled_intervals"] = float(len(v))
+        elif k != "error_method":
+            out[key] = v
+    return out
+
+
+def table(results: Iterable[Result | Failure]) -> dict[str, np.ndarray]:
+    """The summaries of ``results`` as a dict of numpy columns (``pandas.DataFrame(...)``).
+
+    Numeric keys (nested ones flattened: ``final_time``, ``stats_accepted``, ...) become
+    float64 arrays, NaN where a result has no value and for every failure; text keys
+    become str arrays. ``status`` is ``ok`` (or a history's ``completed``/``instability``)
+    and, for a failure, its error's class name (``AboveLimitPressure``...); ``error`` is the
+    failure's message ("" for a result).
+    """
+    rows = []
+    for r in results:
+        if r.ok:
+            rows.append((_flatten(r.to_dict()), None))
+        else:
+            rows.append(({}, r.error))
+    keys: list[str] = []
+    for d, _ in rows:
+        for k in d:
+            if k not in keys and k != "status":
+                keys.append(k)
+    out: dict[str, np.ndarray] = {}
+    for k in keys:
+        values = [d.get(k) for d, _ in rows]
+        present = [v for v in values if v is not None]
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present):
+            out[k] = np.array([np.nan if v is None else float(v) for v in values], dtype=np.float64)
+        else:
+            out[k] = np.array(["" if v is None else str(v) for v in values], dtype=str)
+    out["status"] = np.array(
+        [type(e).__name__ if e is not None else str(d.get("status") or "ok") for d, e in rows],
+        dtype=str,
+    )
+    out["error"] = np.array(["" if e is None else str(e) for _, e in rows], dtype=str)
+    return out
 
 
 def grid(

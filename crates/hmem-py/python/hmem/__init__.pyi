@@ -1,7 +1,8 @@
 """Type stubs of the hmem Python bindings (the extension module is hmem._hmem)."""
 
 import os
-from typing import Any, Iterable, Literal, Mapping, Sequence, Union
+import concurrent.futures
+from typing import Any, Callable, Iterable, Literal, Mapping, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -91,6 +92,7 @@ class Result:
 class Failure:
     """A failed point of :func:`sweep`."""
 
+    def __init__(self, error: BaseException, index: int) -> None: ...
     @property
     def ok(self) -> Literal[False]: ...
     @property
@@ -111,11 +113,47 @@ class Curve:
     limit_pole_stretch: float
     def __len__(self) -> int: ...
 
-def run(scene: SceneSource) -> Result: ...
-def curve(scene: SceneSource, points: int = 81, overshoot: float = 1.5) -> Curve: ...
+OVERHEAD_BUDGET: float
+CALIBRATION_POINTS: int
+
+class ChunkPlan:
+    """How :func:`sweep` splits points for an executor (see :func:`plan_chunks`)."""
+
+    chunksize: int
+    overhead_s: float
+    point_s: float
+    workers: int
+    capped: bool
+    @property
+    def overhead_share(self) -> float: ...
+
+def run(
+    scene: SceneSource,
+    *,
+    progress: bool = False,
+    callback: Callable[[float, float], Any] | None = None,
+) -> Result: ...
+def curve(
+    scene: SceneSource,
+    points: int = 81,
+    overshoot: float = 1.5,
+    callback: Callable[[int, int], Any] | None = None,
+) -> Curve: ...
 def sweep(
-    scenes: Iterable[SceneSource], threads: int | None = None
+    scenes: Iterable[SceneSource],
+    threads: int | None = None,
+    *,
+    executor: concurrent.futures.Executor | None = None,
+    columns: Sequence[str] | None = None,
+    progress: bool = False,
+    callback: Callable[[int, int], Any] | None = None,
+    chunksize: int | None = None,
 ) -> list[Result | Failure]: ...
+def plan_chunks(
+    executor: concurrent.futures.Executor, point_s: float, n: int, workers: int | None = None
+) -> ChunkPlan: ...
+def scalar_columns() -> list[str]: ...
+def table(results: Iterable[Result | Failure]) -> dict[str, npt.NDArray[Any]]: ...
 def grid(
     base: Mapping[str, Any],
     pressure: Iterable[float] | None = None,
