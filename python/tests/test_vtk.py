@@ -42,7 +42,7 @@ def check_membrane(mesh: meshio.Mesh, fields: dict[str, np.ndarray], k: float, p
     assert pole.sum() == 1 and z[pole][0] == pole_height
     assert [c.type for c in mesh.cells] in (["triangle", "quad"], ["quad", "triangle"])
     names = list(mesh.point_data)
-    assert names == list(fields) + ["wrinkled"]
+    assert names == list(fields) + ["wrinkled", "slack"]
     # Each point carries its radius's values: the point data at the points of reference
     # radius R are that row of fields.csv.
     for i, radius in enumerate(fields["R"]):
@@ -50,6 +50,7 @@ def check_membrane(mesh: meshio.Mesh, fields: dict[str, np.ndarray], k: float, p
         assert at.any()
         for name, column in fields.items():
             assert np.all(mesh.point_data[name][at] == column[i]), name
+        # Wrinkles flagged (the default): where the hoop stress is negative.
         assert np.all(mesh.point_data["wrinkled"][at] == float(fields["sigma2"][i] < 0))
         # And the point is where the meridian says.
         assert np.allclose(rho[at], fields["r"][i], rtol=1e-14, atol=0)

@@ -6,7 +6,9 @@
 //! steps: a ring of points per reference radius (one point at the pole, R = 0), quads
 //! between rings and triangles at the pole. Each point carries the values of its radius of
 //! every column of [`Fields::columns`] (so columns the solver adds appear without change
-//! here) and `wrinkled`, 1 where the hoop stress σ2 < 0 (docs/model.md §6) and 0 elsewhere.
+//! here), `wrinkled`, 1 where the point wrinkles across the hoop direction and 0 elsewhere,
+//! and `slack`, 1 where it has no tension at all (docs/model.md §6, as the solver decides
+//! them: [`Fields::wrinkled_at`], [`Fields::slack_at`]).
 //! Arrays are Float64, stored as base64 binary with a UInt32 byte count (VTK's `binary`
 //! format, which ParaView, VTK and meshio read). No maintained Rust crate writes this
 //! format in a stable release (vtkio's XML support is a pre-release), so this module does;
@@ -24,8 +26,9 @@ pub const SEGMENTS: usize = 64;
 /// The name of the collection file of a history or a curve.
 pub const MEMBRANE_PVD: &str = "membrane.pvd";
 
-/// The name of the point array of the wrinkled state.
+/// The names of the point arrays of the wrinkled and the slack state.
 pub const WRINKLED_ARRAY: &str = "wrinkled";
+pub const SLACK_ARRAY: &str = "slack";
 
 /// VTK cell types.
 const VTK_TRIANGLE: u8 = 5;
@@ -84,13 +87,14 @@ impl Mesh {
             .into_iter()
             .map(|(name, values)| (name, radius_of.iter().map(|&i| values[i]).collect()))
             .collect();
-        arrays.push((
-            WRINKLED_ARRAY.to_string(),
+        let flag = |at: &[bool]| -> Vec<f64> {
             radius_of
                 .iter()
-                .map(|&i| f64::from(u8::from(fields.sigma2[i] < 0.0)))
-                .collect(),
-        ));
+                .map(|&i| f64::from(u8::from(at.get(i).copied().unwrap_or(false))))
+                .collect()
+        };
+        arrays.push((WRINKLED_ARRAY.to_string(), flag(fields.wrinkled_at())));
+        arrays.push((SLACK_ARRAY.to_string(), flag(fields.slack_at())));
         Mesh {
             points,
             cells,
@@ -201,20 +205,19 @@ mod tests {
 
     fn fields() -> Fields {
         // A spherical cap of three radii: pole, middle, rim (σ2 < 0 at the rim).
-        Fields {
-            radius: vec![0.0, 0.5, 1.0],
-            r: vec![0.0, 0.55, 1.0],
-            z: vec![0.4, 0.3, 0.0],
-            phi: vec![0.0, 0.3, 0.6],
-            lambda1: vec![1.2, 1.15, 1.1],
-            lambda2: vec![1.2, 1.1, 1.0],
-            lambda3: vec![0.69, 0.79, 0.9],
-            s1: vec![0.5, 0.4, 0.3],
-            s2: vec![0.5, 0.3, -0.1],
-            sigma1: vec![0.6, 0.46, 0.33],
-            sigma2: vec![0.6, 0.33, -0.1],
-            ..Default::default()
-        }
+        let mut f = Fields::default();
+        f.radius = vec![0.0, 0.5, 1.0];
+        f.r = vec![0.0, 0.55, 1.0];
+        f.z = vec![0.4, 0.3, 0.0];
+        f.phi = vec![0.0, 0.3, 0.6];
+        f.lambda1 = vec![1.2, 1.15, 1.1];
+        f.lambda2 = vec![1.2, 1.1, 1.0];
+        f.lambda3 = vec![0.69, 0.79, 0.9];
+        f.s1 = vec![0.5, 0.4, 0.3];
+        f.s2 = vec![0.5, 0.3, -0.1];
+        f.sigma1 = vec![0.6, 0.46, 0.33];
+        f.sigma2 = vec![0.6, 0.33, -0.1];
+        f
     }
 
     /// The decoded bytes of the DataArray `name`.
@@ -250,9 +253,32 @@ mod tests {
         let names: Vec<&str> = m.arrays.iter().map(|(n, _)| n.as_str()).collect();
         let mut expected: Vec<String> = fields().columns().into_iter().map(|c| c.0).collect();
         expected.push(WRINKLED_ARRAY.into());
+        expected.push(SLACK_ARRAY.into());
         assert_eq!(names, expected);
-        let wrinkled = &m.arrays.last().unwrap().1;
-        assert_eq!(wrinkled.iter().sum::<f64>(), 8.0, "the rim ring only");
+        let sigma2 = &m.arrays[10].1;
+        assert_eq!(sigma2[..9], [0.6, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33]);
+    }
+
+    #[test]
+    fn the_wrinkled_points_are_the_solvers() {
+        let scene = crate::parse_scene(
+            r#"{"pressure": 0.2, "magnet": {"model": "qu2024", "coupling": 0.5},
+                "output_points": 41, "tolerance": 1e-6}"#,
+        )
+        .unwrap();
+        let report = hmem_solver::solve(&scene.to_problem().unwrap()).unwrap();
+        let f = &report.equilibrium.fields;
+        let m = Mesh::revolve(f, 8);
+        let array = |name: &str| &m.arrays.iter().find(|(n, _)| n == name).unwrap().1;
+        let (wrinkled, radius) = (array(WRINKLED_ARRAY), array("R"));
+        let mut some = 0;
+        for (w, r) in wrinkled.iter().zip(radius) {
+            let i = f.radius.iter().position(|x| x == r).unwrap();
+            assert_eq!(*w, f64::from(u8::from(f.wrinkled_at()[i])));
+            some += usize::from(*w == 1.0);
+        }
+        assert!(some > 0, "the scene wrinkles near the rim");
+        assert!(array(SLACK_ARRAY).iter().all(|&s| s == 0.0));
     }
 
     #[test]

@@ -197,6 +197,17 @@ impl Fields {
         zones(&self.radius, &self.wrinkled_at, Some(&self.hoop_indicator))
     }
 
+    /// Whether each point of the grid wrinkles across the hoop direction (the points of the
+    /// zones of [`Self::wrinkled`]); empty for fields not built by a solve.
+    pub fn wrinkled_at(&self) -> &[bool] {
+        &self.wrinkled_at
+    }
+
+    /// Whether each point of the grid is slack (the points of [`Self::slack`]).
+    pub fn slack_at(&self) -> &[bool] {
+        &self.slack_at
+    }
+
     /// Intervals of R with no tension at all (docs/model.md §6), ends halfway between grid
     /// points.
     pub fn slack(&self) -> Vec<[f64; 2]> {

@@ -17,6 +17,7 @@ fn problem(p: f64, material: Material) -> Problem {
         magnet: Some(Magnet::new(MagnetModel::Qu2024, 0.05)),
         tolerance: 1e-7,
         output_points: 41,
+        wrinkling: Default::default(),
     }
 }
 

@@ -328,8 +328,9 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         key = f"{prefix}{k}"
         if isinstance(v, Mapping):
             out.update(_flatten(v, f"{key}_"))
-        elif k == "wrinkled" and isinstance(v, list):
-            out["wrinkled_intervals"] = float(len(v))
+        elif isinstance(v, list):
+            # Zones (wrinkled, slack): their number.
+            out[f"{key}_intervals"] = float(len(v))
         elif k != "error_method":
             out[key] = v
     return out
@@ -338,7 +339,8 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 def table(results: Iterable[Result | Failure]) -> dict[str, np.ndarray]:
     """The summaries of ``results`` as a dict of numpy columns (``pandas.DataFrame(...)``).
 
-    Numeric keys (nested ones flattened: ``final_time``, ``stats_accepted``, ...) become
+    Numeric keys (nested ones flattened: ``final_time``, ``stats_accepted``, ...; a list of
+    zones such as ``wrinkled`` as its count, ``wrinkled_intervals``) become
     float64 arrays, NaN where a result has no value and for every failure; text keys
     become str arrays. ``status`` is ``ok`` (or a history's ``completed``/``instability``)
     and, for a failure, its error's class name (``AboveLimitPressure``...); ``error`` is the
