@@ -7,10 +7,12 @@
 //! 1 for any other failure (docs/scene.md, "Exit status"). Nothing is written unless the
 //! solve succeeded, and the files of a run are moved into the output directory only when
 //! every one of them was written (hmem-io stages them in a temporary directory beside it).
+//! `hmem sweep` (sweep.rs) also exits 3 when some points failed and 130 when interrupted;
+//! its table is appended to as points finish, and resumed.
 
 // The doc comments of the argument structs are the `--help` text, where `<id>` is a
-// placeholder, not HTML.
-#![allow(rustdoc::invalid_html_tags)]
+// placeholder, not HTML, and `[0]` an index, not a link.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -126,37 +128,8 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if let Command::Sweep {
-        base,
-        vary,
-        out,
-        threads,
-        columns,
-        progress,
-    } = cli.command
-    {
-        let out = out.unwrap_or_else(|| {
-            let stem = base.file_stem().unwrap_or_else(|| "scene".as_ref());
-            Path::new("out").join(format!("{}-sweep", stem.to_string_lossy()))
-        });
-        let options = sweep::Options {
-            base,
-            vary,
-            out,
-            threads,
-            columns,
-            progress,
-        };
-        return match sweep::run(&options) {
-            Ok(ending) => ExitCode::from(ending.exit_status()),
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::from(exit_status(&e))
-            }
-        };
-    }
     match run(cli.command) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(status),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(exit_status(&e))
@@ -164,7 +137,9 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> anyhow::Result<()> {
+/// Runs the command; the exit status of a command that did not fail (0, or for a sweep 3
+/// or 130).
+fn run(command: Command) -> anyhow::Result<u8> {
     match command {
         Command::Run {
             scene: file,
@@ -183,7 +158,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             }
             if summary {
                 println!("{}", hmem_io::outcome_summary(&scene, &outcome));
-                return Ok(());
+                return Ok(0);
             }
             match &outcome {
                 Outcome::Equilibrium(report) => {
@@ -242,9 +217,30 @@ fn run(command: Command) -> anyhow::Result<()> {
             quick,
             scenes,
         } => figures::run(&scenes, &out, only.as_deref(), quick)?,
-        Command::Sweep { .. } => unreachable!("handled in main"),
+        Command::Sweep {
+            base,
+            vary,
+            out,
+            threads,
+            columns,
+            progress,
+        } => {
+            let out = out.unwrap_or_else(|| {
+                let stem = base.file_stem().unwrap_or_else(|| "scene".as_ref());
+                Path::new("out").join(format!("{}-sweep", stem.to_string_lossy()))
+            });
+            let options = sweep::Options {
+                base,
+                vary,
+                out,
+                threads,
+                columns,
+                progress,
+            };
+            return Ok(sweep::run(&options)?.exit_status());
+        }
     }
-    Ok(())
+    Ok(0)
 }
 
 /// The equilibrium with its fields at every point of the curve (displacement control at

@@ -344,17 +344,16 @@ fn build_grid(options: &Options) -> anyhow::Result<Grid> {
         let mut scene = base.clone();
         set_path(&mut scene, &a.path, a.values[0].clone())
             .map_err(|e| usage(format!("--vary {}: {e}", a.key)))?;
-        if let Err(e) = scene_of(&scene) {
-            if let Some(path) = e.json_path()
-                && (path == a.key || path.starts_with(&format!("{}.", a.key)))
-                && e.message().is_some_and(|m| m.starts_with("unknown field"))
-            {
-                return Err(usage(format!(
-                    "--vary {}: not a key of a scene (docs/scene.md): {}",
-                    a.key,
-                    e.message().unwrap_or_default()
-                )));
-            }
+        if let Err(e) = scene_of(&scene)
+            && let Some(path) = e.json_path()
+            && (path == a.key || path.starts_with(&format!("{}.", a.key)))
+            && let Some(message) = e.message()
+            && message.starts_with("unknown field")
+        {
+            return Err(usage(format!(
+                "--vary {}: not a key of a scene (docs/scene.md): {message}",
+                a.key
+            )));
         }
     }
     let columns = match &options.columns {

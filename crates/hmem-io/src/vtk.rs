@@ -256,7 +256,10 @@ mod tests {
         expected.push(SLACK_ARRAY.into());
         assert_eq!(names, expected);
         let sigma2 = &m.arrays[10].1;
-        assert_eq!(sigma2[..9], [0.6, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33]);
+        assert_eq!(
+            sigma2[..9],
+            [0.6, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33, 0.33]
+        );
     }
 
     #[test]

@@ -5,10 +5,10 @@
 //! converts types and errors.
 //!
 //! Every solve runs on a thread of its own while the calling thread waits with the GIL
-//! released and checks for signals every [`POLL`]: Ctrl-C raises `KeyboardInterrupt` within
+//! released and checks for signals every `POLL` (20 ms): Ctrl-C raises `KeyboardInterrupt` within
 //! that time, sets the stop flag that a history's progress and a sweep's next point read,
 //! and returns without waiting for the solve to notice. Progress callbacks are called from
-//! the solving thread (taking the GIL for the call), at most every [`CALLBACK_INTERVAL`].
+//! the solving thread (taking the GIL for the call), at most every `CALLBACK_INTERVAL` (0.1 s).
 //! Scenes, results, failures and curves pickle (`__reduce__`), so that an executor can send
 //! them between processes.
 
@@ -879,6 +879,8 @@ fn curve(
 }
 
 /// What a sweep computes per point: the full outcome, or only some columns.
+// One per point, moved once: the size difference is of no account (as for `Outcome`).
+#[allow(clippy::large_enum_variant)]
 enum PointResult {
     Full(Outcome),
     Scalars(Vec<Option<f64>>),

@@ -192,7 +192,7 @@ impl Fields {
 
     /// Intervals of R that wrinkle across the hoop direction (docs/model.md §6): where σ2 < 0
     /// when wrinkles are flagged, in the wrinkled state when they are relaxed. Each end is the
-    /// root of the unrelaxed hoop stress, interpolated from the taut side ([`zones`]).
+    /// root of the unrelaxed hoop stress, interpolated from the taut side (`zones`).
     pub fn wrinkled(&self) -> Vec<[f64; 2]> {
         zones(&self.radius, &self.wrinkled_at, Some(&self.hoop_indicator))
     }
