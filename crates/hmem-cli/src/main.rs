@@ -7,10 +7,12 @@
 //! 1 for any other failure (docs/scene.md, "Exit status"). Nothing is written unless the
 //! solve succeeded, and the files of a run are moved into the output directory only when
 //! every one of them was written (hmem-io stages them in a temporary directory beside it).
+//! `hmem sweep` (sweep.rs) also exits 3 when some points failed and 130 when interrupted;
+//! its table is appended to as points finish, and resumed.
 
 // The doc comments of the argument structs are the `--help` text, where `<id>` is a
-// placeholder, not HTML.
-#![allow(rustdoc::invalid_html_tags)]
+// placeholder, not HTML, and `[0]` an index, not a link.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -23,6 +25,7 @@ use hmem_solver::{ErrorKind, Instability, Method, Report, SolverError, Wrinkling
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 mod figures;
+mod sweep;
 
 #[derive(Parser)]
 #[command(
@@ -51,6 +54,10 @@ enum Command {
         /// Print the summary as one JSON object on stdout and write no files.
         #[arg(long)]
         summary: bool,
+        /// Also write the deformed membrane for ParaView: DIR/membrane.vtu, or for a
+        /// history DIR/membrane_t<time>.vtu per output time and DIR/membrane.pvd.
+        #[arg(long, conflicts_with = "summary")]
+        vtk: bool,
     },
     /// Trace the equilibrium curve P(λ0) through the limit point (the scene's pressure or
     /// pole stretch is ignored); write DIR/curve.csv and DIR/curve.json.
@@ -69,6 +76,37 @@ enum Command {
         /// pre-stretch (1.5 goes half as far again past the limit point).
         #[arg(long, value_name = "X", default_value_t = 1.5)]
         overshoot: f64,
+        /// Also write the deformed membrane at every point for ParaView:
+        /// DIR/membrane_<i>.vtu and DIR/membrane.pvd (the pole stretch as time).
+        #[arg(long)]
+        vtk: bool,
+    },
+    /// Solve a grid of variations of a base scene; write DIR/sweep.csv, one row per point
+    /// (its index, the varied values, the summary columns, a status and an error message).
+    /// Rows are written as points finish; an interrupted sweep resumes when the same
+    /// command is run again. Exit status 0: every point solved; 3: some failed (see their
+    /// rows); 130: interrupted; 2: a bad command line or scene; 1: another failure.
+    Sweep {
+        /// The base scene file (docs/scene.md).
+        base: PathBuf,
+        /// KEY=START:STOP:N (N values, both ends included) or KEY=V1,V2,...; KEY is a JSON
+        /// path into the scene (pressure, magnet.coupling, material.maxwell[0].fraction).
+        /// Repeat for a product grid; the last --vary varies fastest.
+        #[arg(long, value_name = "KEY=VALUES", required = true)]
+        vary: Vec<String>,
+        /// Output directory [default: out/<base file stem>-sweep].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads [default: the available cores].
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// The summary columns, comma-separated [default: all of the scene's]; the limit
+        /// point and the error estimate are computed only when a column needs them.
+        #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+        columns: Option<Vec<String>>,
+        /// How progress is shown on stderr.
+        #[arg(long, value_enum, default_value_t = sweep::ProgressMode::Auto)]
+        progress: sweep::ProgressMode,
     },
     /// Compute and draw the result figures of Qu, Chen & Wang 2024 (and `models`, the three
     /// magnet models side by side); write DIR/<id>.png and DIR/<id>.svg.
@@ -91,7 +129,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli.command) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(status),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(exit_status(&e))
@@ -99,12 +137,15 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> anyhow::Result<()> {
+/// Runs the command; the exit status of a command that did not fail (0, or for a sweep 3
+/// or 130).
+fn run(command: Command) -> anyhow::Result<u8> {
     match command {
         Command::Run {
             scene: file,
             out,
             summary,
+            vtk,
         } => {
             let dir = out.unwrap_or_else(|| default_dir(&file));
             if !summary {
@@ -117,11 +158,11 @@ fn run(command: Command) -> anyhow::Result<()> {
             }
             if summary {
                 println!("{}", hmem_io::outcome_summary(&scene, &outcome));
-                return Ok(());
+                return Ok(0);
             }
             match &outcome {
                 Outcome::Equilibrium(report) => {
-                    hmem_io::write_result(&dir, &scene, report)?;
+                    hmem_io::write_result(&dir, &scene, report, vtk)?;
                     eprintln!(
                         "wrote {} and {}",
                         dir.join("result.json").display(),
@@ -130,7 +171,7 @@ fn run(command: Command) -> anyhow::Result<()> {
                     eprintln!("{}", describe(report));
                 }
                 Outcome::History(h) => {
-                    let written = hmem_io::write_history(&dir, &scene, h)?;
+                    let written = hmem_io::write_history(&dir, &scene, h, vtk)?;
                     let names: Vec<String> = written
                         .iter()
                         .map(|f| f.file_name().unwrap_or_default().to_string_lossy().into())
@@ -148,13 +189,19 @@ fn run(command: Command) -> anyhow::Result<()> {
             out,
             points,
             overshoot,
+            vtk,
         } => {
             let dir = out.unwrap_or_else(|| default_dir(&file));
             check_out(&dir)?;
             let (scene, job) = load(&file)?;
             let curve =
                 hmem_solver::curve(&job.problem, points, overshoot).with_context(|| name(&file))?;
-            hmem_io::write_curve(&dir, &scene, &curve)?;
+            let states = if vtk {
+                Some(curve_states(&job, &curve).with_context(|| name(&file))?)
+            } else {
+                None
+            };
+            hmem_io::write_curve(&dir, &scene, &curve, states.as_deref())?;
             eprintln!(
                 "wrote {} and {} ({} points); limit pressure {:.6} at pole stretch {:.6}",
                 dir.join("curve.csv").display(),
@@ -170,8 +217,54 @@ fn run(command: Command) -> anyhow::Result<()> {
             quick,
             scenes,
         } => figures::run(&scenes, &out, only.as_deref(), quick)?,
+        Command::Sweep {
+            base,
+            vary,
+            out,
+            threads,
+            columns,
+            progress,
+        } => {
+            let out = out.unwrap_or_else(|| {
+                let stem = base.file_stem().unwrap_or_else(|| "scene".as_ref());
+                Path::new("out").join(format!("{}-sweep", stem.to_string_lossy()))
+            });
+            let options = sweep::Options {
+                base,
+                vary,
+                out,
+                threads,
+                columns,
+                progress,
+            };
+            return Ok(sweep::run(&options)?.exit_status());
+        }
     }
-    Ok(())
+    Ok(0)
+}
+
+/// The equilibrium with its fields at every point of the curve (displacement control at
+/// the point's pole stretch; the flat state, where the pole stretch is the pre-stretch, is
+/// the state under P = 0), for the VTK files.
+fn curve_states(
+    job: &Job,
+    curve: &hmem_solver::Curve,
+) -> Result<Vec<hmem_solver::Equilibrium>, SolverError> {
+    curve
+        .points
+        .iter()
+        .map(|p| {
+            let problem = hmem_solver::Problem {
+                control: if p.pressure == 0.0 {
+                    hmem_solver::Control::Pressure(0.0)
+                } else {
+                    hmem_solver::Control::PoleStretch(p.pole_stretch)
+                },
+                ..job.problem.clone()
+            };
+            hmem_solver::equilibrium(&problem, None)
+        })
+        .collect()
 }
 
 /// Reads and validates the scene (`-`: from standard input): everything that can be wrong
