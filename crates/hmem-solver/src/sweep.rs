@@ -56,7 +56,6 @@ pub fn sweep(
 
 fn column(base: &Problem, pressures: &[f64], coupling: f64, method: Method) -> Vec<SweepPoint> {
     let mut problem = Problem {
-        wrinkling: Default::default(),
         output_points: 0,
         magnet: base.magnet.map(|m| Magnet { coupling, ..m }),
         ..base.clone()

@@ -31,7 +31,6 @@ fn creep(p: Problem, end: f64) -> (Problem, HistorySpec) {
     };
     (
         Problem {
-            wrinkling: Default::default(),
             material: viscous(),
             ..p
         },

@@ -178,7 +178,6 @@ fn quantity(
                 "limit_rim_angle_deg" => {
                     // The state at the limit point, by displacement control.
                     let at_limit = Problem {
-                        wrinkling: Default::default(),
                         control: Control::PoleStretch(r.limit.pole_stretch),
                         ..problem.clone()
                     };
