@@ -77,6 +77,7 @@ fn creep_material() -> Result<Material> {
 fn problem(p: f64, material: Material, magnet: Option<Magnet>, tol: f64) -> Problem {
     Problem {
         wrinkling: Default::default(),
+        solver: Default::default(),
         prestretch: 1.0,
         control: Control::Pressure(p),
         material,

@@ -37,6 +37,10 @@ pub struct Scene {
     /// theory); checked in validation so the error can list them.
     #[serde(default)]
     pub wrinkling: Option<String>,
+    /// `shooting` (default) or `collocation`: how the t = 0 equilibrium under load control is
+    /// discretised (docs/scene.md); checked in validation so the error can list them.
+    #[serde(default)]
+    pub solver: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]

@@ -4,7 +4,9 @@
 
 use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, PhysicsError, Wrinkling};
 use hmem_solver::rules::{self, Input};
-use hmem_solver::{Control, HistorySpec, Job, Magnet, Method, Problem, Program, SolverError};
+use hmem_solver::{
+    Control, Discretisation, HistorySpec, Job, Magnet, Method, Problem, Program, SolverError,
+};
 
 use crate::error::IoError;
 use crate::scene::{Loading, MagnetSpec, MaterialSpec, Scene, TimeSpec};
@@ -69,6 +71,7 @@ impl Scene {
         rules::output_points(self.output_points).map_err(|e| at_path(e, None))?;
         let material = material(self.material.as_ref())?;
         let wrinkling = wrinkling(self.wrinkling.as_deref())?;
+        let solver = solver(self.solver.as_deref())?;
         let (magnet, coupling) = match &self.magnet {
             Some(spec) => {
                 let (magnet, coupling) = magnet(spec, self.material.as_ref(), has_time)?;
@@ -124,6 +127,7 @@ impl Scene {
                 tolerance,
                 output_points: self.output_points,
                 wrinkling,
+                solver,
             },
             history,
         })
@@ -327,6 +331,26 @@ fn wrinkling(name: Option<&str>) -> Result<Wrinkling, IoError> {
             "wrinkling",
             format!(
                 "unknown wrinkling `{name}`; expected one of {}",
+                names.join(", ")
+            ),
+        )
+    })
+}
+
+/// The discretisation of `solver` (default `shooting`).
+fn solver(name: Option<&str>) -> Result<Discretisation, IoError> {
+    let Some(name) = name else {
+        return Ok(Discretisation::default());
+    };
+    Discretisation::from_name(name).ok_or_else(|| {
+        let names: Vec<String> = Discretisation::NAMES
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect();
+        IoError::scene(
+            "solver",
+            format!(
+                "unknown solver `{name}`; expected one of {}",
                 names.join(", ")
             ),
         )

@@ -10,6 +10,7 @@ use hmem_solver::{Control, HistorySpec, Method, Problem, Program, history};
 fn case(p: f64, method: Method) -> (Problem, HistorySpec) {
     let problem = Problem {
         wrinkling: Default::default(),
+        solver: Default::default(),
         prestretch: 1.0,
         control: Control::Pressure(p),
         material: Material::with_branches(vec![MaxwellBranch {

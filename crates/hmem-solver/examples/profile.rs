@@ -16,6 +16,7 @@ use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program, equili
 fn creep() -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
         wrinkling: Default::default(),
+        solver: Default::default(),
         prestretch: 1.0,
         control: Control::Pressure(0.9),
         material: Material::with_branches(vec![MaxwellBranch {
@@ -43,6 +44,7 @@ fn one_equilibrium(
 ) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
         wrinkling,
+        solver: Default::default(),
         prestretch: 1.0,
         control: Control::Pressure(0.6),
         material: Material::hyperelastic(),

@@ -18,6 +18,7 @@
 // `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod collocation;
 mod creep;
 mod error;
 pub mod history;
@@ -39,6 +40,7 @@ mod stepper;
 mod study;
 mod sweep;
 
+pub use collocation::{Collocation, CollocationStats, Discretisation};
 pub use error::{ErrorKind, SolverError};
 pub use history::{
     History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME, ZONE_NAMES,
@@ -49,7 +51,7 @@ pub use meridian::{Meridian, RimState};
 pub use method::Method;
 pub use problem::{
     Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, equilibrium,
-    equilibrium_paper, history, limit_point, solve,
+    equilibrium_collocated, equilibrium_paper, history, limit_point, solve,
 };
 pub use program::Program;
 pub use rk::Stats;

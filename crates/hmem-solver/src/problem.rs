@@ -8,6 +8,7 @@ use hmem_physics::{
     Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
 };
 
+use crate::collocation::{Collocation, CollocationStats, Discretisation};
 use crate::creep::Adaptive;
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec};
@@ -44,6 +45,9 @@ pub struct Problem {
     /// Whether a compressive stress is flagged or relaxed by tension-field theory
     /// (docs/model.md §6).
     pub wrinkling: Wrinkling,
+    /// How the meridian equations are discretised: collocation applies to a load-controlled
+    /// equilibrium with flagged wrinkles, everything else shoots (docs/model.md §4).
+    pub solver: Discretisation,
 }
 
 /// How the error estimate was obtained.
@@ -89,6 +93,8 @@ trait TypedSolver {
     fn equilibrium(&self, problem: &Problem, hint: Option<f64>)
     -> Result<Equilibrium, SolverError>;
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
+    fn collocated(&self, problem: &Problem)
+    -> Result<(Equilibrium, CollocationStats), SolverError>;
     fn curve(&self, problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError>;
     fn paper_equilibrium(
         &self,
@@ -160,6 +166,14 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError> {
         let m = self.membrane(problem);
         with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
+    }
+
+    fn collocated(
+        &self,
+        problem: &Problem,
+    ) -> Result<(Equilibrium, CollocationStats), SolverError> {
+        let m = self.membrane(problem);
+        collocated_with(problem, &m)
     }
 
     fn curve(&self, problem: &Problem, n: usize, overshoot: f64) -> Result<Curve, SolverError> {
@@ -245,6 +259,52 @@ pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, 
     typed(problem).equilibrium(problem, hint)
 }
 
+/// The load-controlled equilibrium by collocation alone, whatever `problem.solver` says, with
+/// its work counters: no fallback to shooting, so a scene collocation does not solve is an
+/// error (what tests and benchmarks of the discretisation need; [`equilibrium`] falls back).
+pub fn equilibrium_collocated(
+    problem: &Problem,
+) -> Result<(Equilibrium, CollocationStats), SolverError> {
+    typed(problem).collocated(problem)
+}
+
+fn collocated_with<M: MagnetTerm>(
+    problem: &Problem,
+    m: &Membrane<M>,
+) -> Result<(Equilibrium, CollocationStats), SolverError> {
+    let Control::Pressure(p) = problem.control else {
+        return Err(SolverError::InvalidInput {
+            input: Input::PoleStretch,
+            message: "collocation is load-controlled: give a pressure".into(),
+        });
+    };
+    rules::pressure(p)?;
+    rules::wrinkling_collocated(problem.wrinkling)?;
+    let grid = if problem.output_points == 0 {
+        Vec::new()
+    } else {
+        uniform_grid(problem.output_points)
+    };
+    let field = Unrelaxed::of(m);
+    let meridian = Meridian {
+        membrane: m,
+        field: &field,
+        prestretch: problem.prestretch,
+    };
+    // The rules of a shooting solve (tolerance, pre-stretch) hold here too.
+    let c = Collocation::new(
+        Shooting::new(meridian, problem.tolerance)?.meridian,
+        problem.tolerance,
+    );
+    let eq = c
+        .equilibrium_at(p.abs(), None, None, &grid)
+        .ok_or(SolverError::NoConvergence {
+            what: "the collocation equilibrium",
+            evaluations: c.stats.get().iterations,
+        })?;
+    Ok((if p < 0.0 { eq.mirrored() } else { eq }, c.stats.get()))
+}
+
 /// The limit point of the problem's equilibrium curve alone (its control is ignored).
 pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
     typed(problem).limit_point(problem)
@@ -269,11 +329,34 @@ fn with_shooting<M: MagnetTerm, R>(
     f(&s)
 }
 
+/// The load-controlled equilibrium at `p ≥ 0` by `solver`: collocation where it applies
+/// (P > 0 below the known limit, flagged wrinkles), shooting otherwise and wherever
+/// collocation does not converge to the stable branch (shooting then also says why).
+fn load_controlled<M: MagnetTerm>(
+    s: &Shooting<'_, M, Unrelaxed>,
+    solver: Discretisation,
+    p: f64,
+    limit: Option<&LimitPoint>,
+    hint: Option<f64>,
+    grid: &[f64],
+) -> Result<Equilibrium, SolverError> {
+    rules::pressure(p)?;
+    let below = limit.is_none_or(|l| p < l.pressure);
+    if solver == Discretisation::Collocation && p > 0.0 && below {
+        let c = Collocation::new(s.meridian.clone(), s.tol);
+        if let Some(eq) = c.equilibrium_at(p, limit, hint, grid) {
+            return Ok(eq);
+        }
+    }
+    s.equilibrium_at(p, limit, hint, grid)
+}
+
 /// The equilibrium under `control` on `grid`: under load control the stable branch (its
 /// mirror image for P < 0), below `limit` if it is known; under displacement control any
 /// point of the curve.
 fn controlled<M: MagnetTerm>(
     s: &Shooting<'_, M, Unrelaxed>,
+    solver: Discretisation,
     control: Control,
     limit: Option<&LimitPoint>,
     hint: Option<f64>,
@@ -281,7 +364,7 @@ fn controlled<M: MagnetTerm>(
 ) -> Result<Equilibrium, SolverError> {
     match control {
         Control::Pressure(p) => {
-            let eq = s.equilibrium_at(p.abs(), limit, hint, grid)?;
+            let eq = load_controlled(s, solver, p.abs(), limit, hint, grid)?;
             Ok(if p < 0.0 { eq.mirrored() } else { eq })
         }
         Control::PoleStretch(l0) => {
@@ -312,7 +395,7 @@ fn equilibrium_with<M: MagnetTerm>(
         uniform_grid(problem.output_points)
     };
     with_shooting(problem, m, problem.tolerance, |s| {
-        controlled(s, problem.control, None, hint, &grid)
+        controlled(s, problem.solver, problem.control, None, hint, &grid)
     })
 }
 
@@ -331,7 +414,7 @@ fn solve_at<M: MagnetTerm>(
 ) -> Result<(Equilibrium, LimitPoint, Stats), SolverError> {
     with_shooting(problem, m, tol, |s| {
         let limit = s.limit_point()?;
-        let eq = controlled(s, problem.control, Some(&limit), None, grid)?;
+        let eq = controlled(s, problem.solver, problem.control, Some(&limit), None, grid)?;
         Ok((eq, limit, s.stats.get()))
     })
 }

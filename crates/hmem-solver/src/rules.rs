@@ -225,6 +225,20 @@ pub fn paper_wrinkling(wrinkling: Wrinkling) -> Result<(), SolverError> {
     }
 }
 
+/// Collocation alone ([`crate::equilibrium_collocated`]) needs a smooth energy: the relaxed
+/// one is C¹ only at a zone boundary (docs/model.md §4, collocation), and such scenes shoot.
+pub fn wrinkling_collocated(wrinkling: Wrinkling) -> Result<(), SolverError> {
+    match wrinkling {
+        Wrinkling::Flagged => Ok(()),
+        Wrinkling::Relaxed => Err(invalid(
+            Input::Wrinkling,
+            "collocation solves the unrelaxed energy (wrinkles flagged); with \"wrinkling\": \
+             \"relaxed\" the equilibrium is shot"
+                .into(),
+        )),
+    }
+}
+
 /// The fixed steps of the paper's method over a history to `end` (`end` = 0 for a single
 /// equilibrium, where only the radial steps count).
 pub fn paper_steps(time_step: f64, radial_steps: usize, end: f64) -> Result<(), SolverError> {

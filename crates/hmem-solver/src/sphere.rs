@@ -51,7 +51,7 @@ pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
 
 /// θ in (0, π) with sin θ / θ = q, q in (0, 1): Newton from the small-angle series
 /// sin θ/θ ≈ 1 − θ²/6, safeguarded by bisection.
-fn half_angle(q: f64) -> f64 {
+pub(crate) fn half_angle(q: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
     let mut t = (6.0 * (1.0 - q)).sqrt().clamp(1e-8, 3.0);
     for _ in 0..50 {

@@ -17,6 +17,7 @@ fn problem() -> impl Strategy<Value = Problem> {
     )
         .prop_map(|(k, p, fraction, magnet, log_tol)| Problem {
             wrinkling: Default::default(),
+            solver: Default::default(),
             prestretch: k,
             control: Control::Pressure(p),
             material: if fraction < 0.05 {

@@ -7,6 +7,7 @@ use hmem_solver::{Control, Magnet, Problem};
 pub fn hyper(k: f64, p: f64, tol: f64) -> Problem {
     Problem {
         wrinkling: Default::default(),
+        solver: Default::default(),
         prestretch: k,
         control: Control::Pressure(p),
         material: Material::hyperelastic(),

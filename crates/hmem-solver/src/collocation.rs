@@ -1,0 +1,535 @@
+//! The equilibrium at t = 0 under load control by Chebyshev collocation in s = R²
+//! (docs/model.md §4, "Collocation"), next to shooting.
+//!
+//! With r = R a(s), Q = R b(s) (r and Q are odd in R, so a and b are smooth in s and the pole
+//! is a regular point), the meridian equations of [`crate::meridian`] read
+//!
+//!   a + 2 s a'(s) = λ1 cos φ,   b + 2 s b'(s) = W_λ2 + P R a λ1 sin φ,
+//!
+//! with (λ1, φ) from the local inversion at λ2 = a, A = b, B = −P R a²/2. They are collocated
+//! at the n + 1 Chebyshev–Lobatto nodes of s ∈ [0, 1]. At the pole the two equations say the
+//! same (W_λ1 = W_λ2 at the equibiaxial pole), so the second is replaced there by the rim
+//! condition a(1) = k. Newton's method with the analytic Jacobian (the derivatives of the
+//! inversion as in `meridian.rs`) and a dense LU; n grows until the Chebyshev coefficients of
+//! a and b have decayed below the tolerance. Pole height and volume are Clenshaw–Curtis
+//! quadratures of z'/R, which is even in R.
+//!
+//! Only the unrelaxed (flagged) energy: the relaxed one is C¹ at a zone boundary, where a
+//! polynomial loses its spectral accuracy; such scenes shoot (see [`Discretisation`]).
+
+mod basis;
+mod lu;
+
+use std::cell::Cell;
+
+use hmem_physics::{MagnetTerm, Stretch, Wrinkling};
+
+use crate::internal::InternalState;
+use crate::inversion::{Local, invert};
+use crate::meridian::{Meridian, Recorded};
+use crate::solution::{Equilibrium, Fields, LimitPoint};
+use crate::sphere;
+use basis::{Basis, antiderivative, clenshaw, integral};
+use lu::Lu;
+
+/// How the meridian equations are discretised (scene key `solver`, docs/scene.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Discretisation {
+    /// Integration from the pole and Newton on the pole stretch (docs/model.md §4).
+    #[default]
+    Shooting,
+    /// Chebyshev collocation in s = R² for a load-controlled equilibrium with the unrelaxed
+    /// energy; everything else (displacement control, the limit point, relaxed wrinkles,
+    /// histories) shoots.
+    Collocation,
+}
+
+impl Discretisation {
+    /// The scene's names, in the order of the variants.
+    pub const NAMES: [&'static str; 2] = ["shooting", "collocation"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Shooting => Self::NAMES[0],
+            Self::Collocation => Self::NAMES[1],
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "shooting" => Some(Self::Shooting),
+            "collocation" => Some(Self::Collocation),
+            _ => None,
+        }
+    }
+}
+
+/// Work counters of collocation solves, summed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CollocationStats {
+    /// Newton iterations (each one Jacobian, one LU and one solve).
+    pub iterations: usize,
+    /// Residual evaluations (each n + 1 local inversions).
+    pub residuals: usize,
+    /// Degree n of the last accepted solve (n + 1 nodes).
+    pub degree: usize,
+    /// Solves that did not converge to the stable branch (the caller then shoots).
+    pub failures: usize,
+}
+
+/// The largest degree tried, and the smallest first one.
+pub(crate) const MAX_DEGREE: usize = 128;
+const MIN_DEGREE: usize = 6;
+
+/// Newton iterations per degree, and halvings of a step that fails to lower the residual.
+const MAX_ITERATIONS: usize = 30;
+const MAX_HALVINGS: usize = 10;
+
+/// The last Chebyshev coefficients of a and b must fall this far below the tolerance. The
+/// errors of pole stretch, pole height and volume are measured at 0.002–0.25 of the tail
+/// (docs/model.md §4), so the error stays below a tenth of the tolerance.
+const TAIL: f64 = 0.5;
+
+/// The first degree: the coefficients of the scenes measured fall by about 10 per degree,
+/// so −log10(tol) + 2 usually passes the tail test at once (the decay then sets the next).
+fn first_degree(tol: f64) -> usize {
+    ((-tol.log10()).ceil() as usize + 2).clamp(MIN_DEGREE, MAX_DEGREE)
+}
+
+/// The collocation solver for one membrane, internal field and tolerance.
+pub struct Collocation<'a, M: MagnetTerm, F: InternalState> {
+    pub meridian: Meridian<'a, M, F>,
+    pub tol: f64,
+    pub stats: Cell<CollocationStats>,
+}
+
+/// The local state at one node and the derivatives of the right-hand sides
+/// f0 = λ1 cos φ, f1 = W_λ2 + P R a λ1 sin φ with respect to a, b and P.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    local: Local,
+    f: [f64; 2],
+    f_a: [f64; 2],
+    f_b: [f64; 2],
+    f_p: [f64; 2],
+    /// z'/R = λ1 sin φ / R (its limit at the pole).
+    slope: f64,
+}
+
+/// The local inversion at radius `radius` for (a, b) at pressure `p` and its linearisation:
+/// for x = (λ1, φ) solving F(x; A, B, λ2) = 0, dx = −J⁻¹ (F_A dA + F_B dB + F_λ2 dλ2) with
+/// λ2 = a, A = b, B = −P R a²/2 (as `meridian::linearise`, in the collocation unknowns).
+fn point<M: MagnetTerm, F: InternalState>(
+    mer: &Meridian<'_, M, F>,
+    radius: f64,
+    a: f64,
+    b: f64,
+    p: f64,
+    xi: &mut [f64],
+    guess: f64,
+) -> Option<Point> {
+    mer.field.at(radius, xi);
+    let bb = -0.5 * p * radius * a * a;
+    let loc = invert(mer.membrane, a, xi, b, bb, guess)?;
+    let e = loc.energy;
+    let (sin, cos, l1) = (loc.sin, loc.cos, loc.l1);
+    let along = e.d1;
+    let across = e.dphi / l1;
+    let j11 = e.d11;
+    let j12 = e.d1phi - across;
+    let j21 = e.d1phi / l1 - e.dphi / (l1 * l1);
+    let j22 = e.dphiphi / l1 + along;
+    let det = j11 * j22 - j12 * j21;
+    if !(det != 0.0 && det.is_finite()) {
+        return None;
+    }
+    let solve = |g1: f64, g2: f64| (-(g1 * j22 - g2 * j12) / det, -(j11 * g2 - j21 * g1) / det);
+    let (fa, fb, fl2) = ((-cos, sin), (-sin, -cos), (e.d12, e.d2phi / l1));
+    let db_da = -p * radius * a;
+    let db_dp = -0.5 * radius * a * a;
+    let dx_da = solve(fb.0 * db_da + fl2.0, fb.1 * db_da + fl2.1);
+    let dx_db = solve(fa.0, fa.1);
+    let dx_dp = solve(fb.0 * db_dp, fb.1 * db_dp);
+    let dz = l1 * sin;
+    let pra = p * radius * a;
+    let outputs = |dl1: f64, dphi: f64, da: f64, dp: f64| {
+        let d_dz = sin * dl1 + l1 * cos * dphi;
+        [
+            cos * dl1 - l1 * sin * dphi,
+            e.d12 * dl1
+                + e.d22 * da
+                + e.d2phi * dphi
+                + pra * d_dz
+                + p * radius * dz * da
+                + radius * a * dz * dp,
+        ]
+    };
+    // sin φ / R at the pole: φ = (∂φ/∂B)(∂B/∂R) R + O(R³), ∂B/∂R = −P a²/2.
+    let slope = if radius > 0.0 {
+        dz / radius
+    } else {
+        l1 * solve(fb.0, fb.1).1 * (-0.5 * p * a * a)
+    };
+    Some(Point {
+        local: loc,
+        f: [l1 * cos, e.d2 + pra * dz],
+        f_a: outputs(dx_da.0, dx_da.1, 1.0, 0.0),
+        f_b: outputs(dx_db.0, dx_db.1, 0.0, 0.0),
+        f_p: outputs(dx_dp.0, dx_dp.1, 0.0, 1.0),
+        slope,
+    })
+}
+
+/// A converged collocation solution at one degree.
+struct Solution {
+    basis: Basis,
+    /// a at the nodes, then b.
+    u: Vec<f64>,
+    points: Vec<Point>,
+    /// dλ0/dP along the branch (positive on the stable branch).
+    dl0_dp: f64,
+}
+
+impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
+    pub fn new(meridian: Meridian<'a, M, F>, tol: f64) -> Self {
+        Self {
+            meridian,
+            tol,
+            stats: Default::default(),
+        }
+    }
+
+    fn count(&self, f: impl FnOnce(&mut CollocationStats)) {
+        let mut s = self.stats.get();
+        f(&mut s);
+        self.stats.set(s);
+    }
+
+    /// Whether this membrane can be collocated (its energy is smooth: not relaxed).
+    pub fn applies(&self) -> bool {
+        self.meridian.membrane.wrinkling == Wrinkling::Flagged
+    }
+
+    /// The nodal states of `u`, warm-starting each inversion from the guess `l1` (or the
+    /// node's own a); `None` if an inversion fails (the state left the tensile domain).
+    fn points(
+        &self,
+        basis: &Basis,
+        u: &[f64],
+        p: f64,
+        guess: Option<&[Point]>,
+    ) -> Option<Vec<Point>> {
+        self.count(|s| s.residuals += 1);
+        let m = basis.len();
+        let mut xi = vec![1.0; self.meridian.field.len()];
+        (0..m)
+            .map(|j| {
+                let g = guess.map_or(u[j], |g| g[j].local.l1);
+                point(
+                    &self.meridian,
+                    basis.radius[j],
+                    u[j],
+                    u[m + j],
+                    p,
+                    &mut xi,
+                    g,
+                )
+            })
+            .collect()
+    }
+
+    /// The collocation residual: rows 0..m are r' = λ1 cos φ at each node, row m the rim
+    /// condition a(1) = k, rows m + j (j ≥ 1) Q' = W_λ2 + P r z' at node j.
+    fn residual(&self, basis: &Basis, u: &[f64], pts: &[Point]) -> Vec<f64> {
+        let m = basis.len();
+        let mut res = vec![0.0; 2 * m];
+        for j in 0..m {
+            let row = &basis.diff[j * m..(j + 1) * m];
+            let da: f64 = row.iter().zip(&u[..m]).map(|(d, a)| d * a).sum();
+            let db: f64 = row.iter().zip(&u[m..]).map(|(d, b)| d * b).sum();
+            let two_s = 2.0 * basis.s[j];
+            res[j] = u[j] + two_s * da - pts[j].f[0];
+            if j > 0 {
+                res[m + j] = u[m + j] + two_s * db - pts[j].f[1];
+            }
+        }
+        res[m] = u[m - 1] - self.meridian.prestretch;
+        res
+    }
+
+    /// The Jacobian of [`Self::residual`], row-major (2m)².
+    fn jacobian(&self, basis: &Basis, pts: &[Point]) -> Vec<f64> {
+        let m = basis.len();
+        let w = 2 * m;
+        let mut jac = vec![0.0; w * w];
+        for j in 0..m {
+            let two_s = 2.0 * basis.s[j];
+            let drow = &basis.diff[j * m..(j + 1) * m];
+            // r' row: ∂/∂a (identity + 2s D − f0_a), ∂/∂b (−f0_b).
+            let row = &mut jac[j * w..(j + 1) * w];
+            for (x, d) in row[..m].iter_mut().zip(drow) {
+                *x = two_s * d;
+            }
+            row[j] += 1.0 - pts[j].f_a[0];
+            row[m + j] = -pts[j].f_b[0];
+            let row = &mut jac[(m + j) * w..(m + j + 1) * w];
+            if j == 0 {
+                row[m - 1] = 1.0;
+                continue;
+            }
+            for (x, d) in row[m..].iter_mut().zip(drow) {
+                *x = two_s * d;
+            }
+            row[m + j] += 1.0 - pts[j].f_b[1];
+            row[j] = -pts[j].f_a[1];
+        }
+        jac
+    }
+
+    /// Newton at one degree from `u`; the solution, or `None` if it does not converge.
+    fn newton(&self, basis: Basis, mut u: Vec<f64>, p: f64) -> Option<Solution> {
+        let m = basis.len();
+        let mut pts = self.points(&basis, &u, p, None)?;
+        let mut res = self.residual(&basis, &u, &pts);
+        let norm = |r: &[f64]| r.iter().fold(0.0_f64, |n, x| n.max(x.abs()));
+        // Quadratic convergence leaves an error ~ step² after a step this small: 1000× below
+        // the tolerance.
+        let done = (1e-3 * self.tol).sqrt();
+        for _ in 0..MAX_ITERATIONS {
+            self.count(|s| s.iterations += 1);
+            let lu = Lu::new(self.jacobian(&basis, &pts), 2 * m)?;
+            let step: Vec<f64> = lu.solve(&res).into_iter().map(|x| -x).collect();
+            let size = norm(&step);
+            let r0 = norm(&res);
+            let mut t = 1.0;
+            let mut accepted = None;
+            for _ in 0..MAX_HALVINGS {
+                let trial: Vec<f64> = u.iter().zip(&step).map(|(u, d)| u + t * d).collect();
+                if let Some(tp) = self.points(&basis, &trial, p, Some(&pts)) {
+                    let tr = self.residual(&basis, &trial, &tp);
+                    // A full step that small is taken as it is (the residual is at round-off).
+                    if norm(&tr) < (1.0 - 1e-4 * t) * r0 || (t == 1.0 && size <= done) {
+                        accepted = Some((trial, tp, tr));
+                        break;
+                    }
+                }
+                t *= 0.5;
+            }
+            let (nu, np, nr) = accepted?;
+            (u, pts, res) = (nu, np, nr);
+            if t == 1.0 && size <= done {
+                // dλ0/dP from the last factorisation: J du/dP = −∂res/∂P.
+                let mut rp = vec![0.0; 2 * m];
+                for j in 0..m {
+                    rp[j] = pts[j].f_p[0];
+                    if j > 0 {
+                        rp[m + j] = pts[j].f_p[1];
+                    }
+                }
+                let dl0_dp = lu.solve(&rp)[0];
+                return Some(Solution {
+                    basis,
+                    u,
+                    points: pts,
+                    dl0_dp,
+                });
+            }
+        }
+        None
+    }
+
+    /// The largest of the last two Chebyshev coefficients of a and b: the truncation error.
+    fn tail(sol: &Solution) -> f64 {
+        let m = sol.basis.len();
+        [&sol.u[..m], &sol.u[m..]]
+            .iter()
+            .map(|v| {
+                let c = sol.basis.nodes.coefficients(v);
+                c[m - 2].abs().max(c[m - 1].abs())
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The spherical cap of uniform stretch `l0` over the ring (`sphere.rs`) at the nodes.
+    fn cap(&self, basis: &Basis, l0: f64) -> Vec<f64> {
+        let k = self.meridian.prestretch;
+        let m = basis.len();
+        let theta = sphere::half_angle((k / l0).min(1.0 - 1e-12));
+        let rho = l0 / theta;
+        let mut xi = vec![1.0; self.meridian.field.len()];
+        let mut u = vec![0.0; 2 * m];
+        for j in 0..m {
+            let radius = basis.radius[j];
+            let a = if radius > 0.0 {
+                rho * (theta * radius).sin() / radius
+            } else {
+                l0
+            };
+            let phi = -theta * radius;
+            self.meridian.field.at(radius, &mut xi);
+            let e = self
+                .meridian
+                .membrane
+                .energy(&Stretch::new(l0, a, phi), &xi);
+            let (sin, cos) = phi.sin_cos();
+            u[j] = a;
+            u[m + j] = e.d1 * cos - e.dphi / l0 * sin;
+        }
+        u
+    }
+
+    /// Load control: the stable equilibrium at pressure `p > 0` (below `limit` if known), with
+    /// fields on `grid`; `hint` is a pole stretch near the answer. `None` if Newton does not
+    /// converge to the stable branch within [`MAX_DEGREE`]; the caller then shoots, which also
+    /// diagnoses why (above the limit pressure, no tension state, ...).
+    pub fn equilibrium_at(
+        &self,
+        p: f64,
+        limit: Option<&LimitPoint>,
+        hint: Option<f64>,
+        grid: &[f64],
+    ) -> Option<Equilibrium> {
+        let sol = self.solve(p, limit, hint);
+        if sol.is_none() {
+            self.count(|s| s.failures += 1);
+        }
+        let sol = sol?;
+        self.count(|s| s.degree = sol.basis.n);
+        self.state(&sol, p, grid)
+    }
+
+    fn solve(&self, p: f64, limit: Option<&LimitPoint>, hint: Option<f64>) -> Option<Solution> {
+        let k = self.meridian.prestretch;
+        if !(p > 0.0 && p.is_finite()) || !self.applies() {
+            return None;
+        }
+        let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
+        let l0 = hint
+            .filter(|h| *h > k && *h < max)
+            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
+        let mut basis = Basis::new(first_degree(self.tol));
+        let mut u = self.cap(&basis, l0);
+        loop {
+            let sol = self.newton(basis, u, p)?;
+            let l0 = sol.u[0];
+            // The stable branch: λ0 rises with P, above the flat state and below the fold.
+            if !(sol.dl0_dp > 0.0 && l0 > k && l0 <= max) {
+                return None;
+            }
+            let tail = Self::tail(&sol);
+            let n = sol.basis.n;
+            if tail <= TAIL * self.tol {
+                return Some(sol);
+            }
+            if n >= MAX_DEGREE {
+                return None;
+            }
+            // The coefficients decay geometrically: the degree that brings the tail below
+            // the bar, from the decay rate seen so far, with a margin; at least 1.5× n.
+            let next = Self::next_degree(&sol, TAIL * self.tol).clamp(n + n / 2, MAX_DEGREE);
+            basis = Basis::new(next);
+            u = Self::interpolated(&sol, &basis);
+        }
+    }
+
+    /// The equilibrium at pressure `p` at the fixed degree `n` (no tail test), with the
+    /// tail of its coefficients: what the convergence tests measure.
+    #[cfg(test)]
+    pub(crate) fn at_degree(&self, p: f64, n: usize) -> Option<(Equilibrium, f64)> {
+        let k = self.meridian.prestretch;
+        let basis = Basis::new(n);
+        let u = self.cap(&basis, sphere::pole_stretch(self.meridian.membrane, k, p));
+        let sol = self.newton(basis, u, p)?;
+        let tail = Self::tail(&sol);
+        Some((self.state(&sol, p, &[])?, tail))
+    }
+
+    /// The degree at which the geometric decay of the coefficients of a and b reaches `bar`.
+    fn next_degree(sol: &Solution, bar: f64) -> usize {
+        let m = sol.basis.len();
+        let mut worst = 0usize;
+        for v in [&sol.u[..m], &sol.u[m..]] {
+            let c = sol.basis.nodes.coefficients(v);
+            let head = c[1].abs().max(c[2].abs()).max(1e-300);
+            let tail = c[m - 2].abs().max(c[m - 1].abs()).max(1e-300);
+            // |c_j| ≈ head ρ^j between j = 1.5 and n − 0.5.
+            let rate = (tail / head).ln() / (m as f64 - 3.0);
+            if rate < 0.0 {
+                let need = ((bar / head).ln() / rate).ceil() as usize + 3;
+                worst = worst.max(need);
+            } else {
+                worst = MAX_DEGREE;
+            }
+        }
+        worst
+    }
+
+    /// The solution at the nodes of `to` by barycentric interpolation.
+    fn interpolated(sol: &Solution, to: &Basis) -> Vec<f64> {
+        let m = sol.basis.len();
+        let mt = to.len();
+        let mut out = vec![0.0; 2 * mt];
+        let mut both = Vec::with_capacity(2 * m);
+        for j in 0..m {
+            both.push(sol.u[j]);
+            both.push(sol.u[m + j]);
+        }
+        for (j, &radius) in to.radius.iter().enumerate() {
+            let mut v = [0.0; 2];
+            sol.basis.nodes.interpolate(&both, 2, radius, &mut v);
+            out[j] = v[0];
+            out[mt + j] = v[1];
+        }
+        out
+    }
+
+    /// The equilibrium of a converged solution: pole height and volume by quadrature, fields
+    /// on `grid` by interpolation of a and b and a fresh inversion.
+    fn state(&self, sol: &Solution, p: f64, grid: &[f64]) -> Option<Equilibrium> {
+        let basis = &sol.basis;
+        let m = basis.len();
+        let slope: Vec<f64> = sol.points.iter().map(|q| q.slope).collect();
+        // z(R) − z(0) = ∫ z' dR = ½ ∫₀^s (z'/R) ds; the antiderivative in x = 2s − 1 is twice
+        // the one in s.
+        let z_coeffs = antiderivative(&basis.nodes.coefficients(&slope));
+        let z_at = |radius: f64| 0.25 * clenshaw(&z_coeffs, 2.0 * radius * radius - 1.0);
+        let pole_height = -z_at(1.0);
+        // V = −π ∫ r² z' dR = −(π/2) ∫₀¹ a² s (z'/R) ds.
+        let integrand: Vec<f64> = (0..m)
+            .map(|j| sol.u[j] * sol.u[j] * basis.s[j] * slope[j])
+            .collect();
+        let volume = -0.5 * std::f64::consts::PI * integral(&basis.nodes.coefficients(&integrand));
+        let l0 = sol.u[0];
+        let mut both = Vec::with_capacity(2 * m);
+        for j in 0..m {
+            both.push(sol.u[j]);
+            both.push(sol.u[m + j]);
+        }
+        let mut rec = Recorded::default();
+        let mut xi = vec![1.0; self.meridian.field.len()];
+        let mut last = l0;
+        for &radius in grid {
+            let mut v = [0.0; 2];
+            basis.nodes.interpolate(&both, 2, radius, &mut v);
+            self.meridian.field.at(radius, &mut xi);
+            let bb = -0.5 * p * radius * v[0] * v[0];
+            let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, last)?;
+            last = loc.l1;
+            rec.radius.push(radius);
+            rec.r.push(radius * v[0]);
+            rec.z.push(z_at(radius));
+            rec.local.push(loc);
+        }
+        Some(Equilibrium {
+            pressure: p,
+            pole_stretch: l0,
+            pole_height,
+            volume,
+            fields: Fields::from_recorded(&rec, pole_height)
+                .with_internal(self.meridian.membrane, self.meridian.field),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,133 @@
+//! Chebyshev–Lobatto collocation in s = R² (docs/model.md §4, collocation): the nodes, the
+//! differentiation matrix d/ds, and integration of a Chebyshev series from the pole.
+//!
+//! The nodes are those of [`crate::radial::Nodes`] (s_j = (1 − cos(jπ/n))/2, increasing from
+//! the pole), so interpolation and coefficients are that module's.
+
+use crate::radial::Nodes;
+
+/// `n + 1` nodes in s, their radii, and d/ds on them.
+pub(crate) struct Basis {
+    /// Degree n (the number of nodes is n + 1).
+    pub n: usize,
+    pub s: Vec<f64>,
+    pub radius: Vec<f64>,
+    /// d/ds at the nodes, row-major (n + 1)², from the barycentric weights (the diagonal as
+    /// minus the row sum, so that constants differentiate to zero exactly).
+    pub diff: Vec<f64>,
+    pub nodes: Nodes,
+}
+
+impl Basis {
+    pub fn new(n: usize) -> Self {
+        let n = n.max(2);
+        let pi = std::f64::consts::PI;
+        let s: Vec<f64> = (0..=n)
+            .map(|j| 0.5 * (1.0 - (j as f64 * pi / n as f64).cos()))
+            .collect();
+        let w: Vec<f64> = (0..=n)
+            .map(|j| {
+                let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+                if j == 0 || j == n { 0.5 * sign } else { sign }
+            })
+            .collect();
+        let m = n + 1;
+        let mut diff = vec![0.0; m * m];
+        for i in 0..m {
+            let mut sum = 0.0;
+            for j in 0..m {
+                if i != j {
+                    let d = (w[j] / w[i]) / (s[i] - s[j]);
+                    diff[i * m + j] = d;
+                    sum += d;
+                }
+            }
+            diff[i * m + i] = -sum;
+        }
+        Self {
+            n,
+            radius: s.iter().map(|s| s.sqrt()).collect(),
+            s,
+            diff,
+            nodes: Nodes::new(n),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.n + 1
+    }
+}
+
+/// The Chebyshev coefficients (in x = 2s − 1) of ∫₀^s f ds' ·2, i.e. of the antiderivative in
+/// x that vanishes at the pole x = −1, from those of f.
+pub(crate) fn antiderivative(c: &[f64]) -> Vec<f64> {
+    let n = c.len();
+    let mut out = vec![0.0; n + 1];
+    for (k, &ck) in c.iter().enumerate() {
+        match k {
+            0 => out[1] += ck,
+            1 => out[2] += 0.25 * ck,
+            _ => {
+                out[k + 1] += ck / (2.0 * (k + 1) as f64);
+                out[k - 1] -= ck / (2.0 * (k - 1) as f64);
+            }
+        }
+    }
+    // T_k(−1) = (−1)^k: the constant that makes the value at the pole zero.
+    let at_pole: f64 = out
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, v)| if k % 2 == 0 { *v } else { -*v })
+        .sum();
+    out[0] = -at_pole;
+    out
+}
+
+/// Σ c_k T_k(x) by Clenshaw's recurrence.
+pub(crate) fn clenshaw(c: &[f64], x: f64) -> f64 {
+    let (mut b1, mut b2) = (0.0, 0.0);
+    for &ck in c.iter().skip(1).rev() {
+        let b0 = ck + 2.0 * x * b1 - b2;
+        b2 = b1;
+        b1 = b0;
+    }
+    c.first().copied().unwrap_or(0.0) + x * b1 - b2
+}
+
+/// ∫₀¹ f ds from the Chebyshev coefficients of f (Clenshaw–Curtis on the nodes):
+/// ½ Σ_{k even} c_k · 2/(1 − k²).
+pub(crate) fn integral(c: &[f64]) -> f64 {
+    c.iter()
+        .enumerate()
+        .filter(|(k, _)| k % 2 == 0)
+        .map(|(k, ck)| ck / (1.0 - (k * k) as f64))
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn differentiation_and_integration_are_exact_for_polynomials() {
+        let b = Basis::new(8);
+        let f = |s: f64| 1.0 + s * (2.0 - 3.0 * s * s);
+        let df = |s: f64| 2.0 - 9.0 * s * s;
+        let vals: Vec<f64> = b.s.iter().map(|&s| f(s)).collect();
+        let m = b.len();
+        for i in 0..m {
+            let d: f64 = (0..m).map(|j| b.diff[i * m + j] * vals[j]).sum();
+            assert!((d - df(b.s[i])).abs() < 1e-12, "{i}: {d}");
+        }
+        let c = b.nodes.coefficients(&vals);
+        // ∫₀¹ f = 1 + 1 − 3/4.
+        assert!((integral(&c) - 1.25).abs() < 1e-14);
+        let anti = antiderivative(&c);
+        for s in [0.0_f64, 0.3, 1.0] {
+            // The antiderivative in x is twice the one in s.
+            let want = 2.0 * (s + s * s - 0.75 * s.powi(4));
+            assert!((clenshaw(&anti, 2.0 * s - 1.0) - want).abs() < 1e-13, "{s}");
+        }
+    }
+}

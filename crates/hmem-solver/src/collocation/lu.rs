@@ -1,0 +1,87 @@
+//! Dense LU factorisation with partial pivoting, for the small collocation Jacobians
+//! (2(n + 1) ≤ 258 unknowns): row-major, the row updates in contiguous slices so that they
+//! vectorise.
+
+/// The LU factors of a square matrix and its row permutation.
+pub(crate) struct Lu {
+    m: usize,
+    a: Vec<f64>,
+    perm: Vec<usize>,
+}
+
+impl Lu {
+    /// Factorises the row-major `m × m` matrix `a` in place; `None` if it is singular
+    /// (a zero or non-finite pivot).
+    pub fn new(mut a: Vec<f64>, m: usize) -> Option<Self> {
+        debug_assert_eq!(a.len(), m * m);
+        let mut perm: Vec<usize> = (0..m).collect();
+        for k in 0..m {
+            let (mut best, mut p) = (0.0, k);
+            for i in k..m {
+                let v = a[i * m + k].abs();
+                if v > best {
+                    (best, p) = (v, i);
+                }
+            }
+            if !(best > 0.0 && best.is_finite()) {
+                return None;
+            }
+            if p != k {
+                for j in 0..m {
+                    a.swap(k * m + j, p * m + j);
+                }
+                perm.swap(k, p);
+            }
+            let (top, bottom) = a.split_at_mut((k + 1) * m);
+            let pivot_row = &top[k * m + k..k * m + m];
+            let inv = 1.0 / pivot_row[0];
+            for row in bottom.chunks_exact_mut(m) {
+                let f = row[k] * inv;
+                row[k] = f;
+                if f != 0.0 {
+                    for (x, &u) in row[k + 1..].iter_mut().zip(&pivot_row[1..]) {
+                        *x -= f * u;
+                    }
+                }
+            }
+        }
+        Some(Self { m, a, perm })
+    }
+
+    /// Solves A x = b, returning x.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let m = self.m;
+        let mut x: Vec<f64> = self.perm.iter().map(|&i| b[i]).collect();
+        for i in 0..m {
+            let row = &self.a[i * m..i * m + i];
+            let s: f64 = row.iter().zip(&x[..i]).map(|(l, x)| l * x).sum();
+            x[i] -= s;
+        }
+        for i in (0..m).rev() {
+            let row = &self.a[i * m + i + 1..(i + 1) * m];
+            let s: f64 = row.iter().zip(&x[i + 1..]).map(|(u, x)| u * x).sum();
+            x[i] = (x[i] - s) / self.a[i * m + i];
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_pivoting_system() {
+        // A zero in the first pivot position forces a row exchange.
+        let a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let x = [1.0, -2.0, 0.5];
+        let b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
+            .collect();
+        let got = Lu::new(a, 3).unwrap().solve(&b);
+        for (g, w) in got.iter().zip(&x) {
+            assert!((g - w).abs() < 1e-14, "{got:?}");
+        }
+        assert!(Lu::new(vec![1.0, 2.0, 2.0, 4.0], 2).is_none());
+    }
+}
