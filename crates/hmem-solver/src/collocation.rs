@@ -85,6 +85,9 @@ const MIN_DEGREE: usize = 6;
 const MAX_ITERATIONS: usize = 30;
 const MAX_HALVINGS: usize = 10;
 
+/// The caps Newton starts from, as fractions of the estimated λ0 − k.
+const CAP_SHRINK: [f64; 3] = [1.0, 0.6, 0.3];
+
 /// The last Chebyshev coefficients of a and b must fall this far below the tolerance. The
 /// errors of pole stretch, pole height and volume are measured at 0.002–0.25 of the tail
 /// (docs/model.md §4), so the error stays below a tenth of the tolerance.
@@ -407,15 +410,25 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         let l0 = hint
             .filter(|h| *h > k && *h < max)
             .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
-        let mut basis = Basis::new(first_degree(self.tol));
-        let mut u = self.cap(&basis, l0);
-        loop {
-            let sol = self.newton(basis, u, p)?;
-            let l0 = sol.u[0];
+        let stable = |sol: &Solution| {
             // The stable branch: λ0 rises with P, above the flat state and below the fold.
-            if !(sol.dl0_dp > 0.0 && l0 > k && l0 <= max) {
-                return None;
+            let l0 = sol.u[0];
+            sol.dl0_dp > 0.0 && l0 > k && l0 <= max
+        };
+        // The cap estimate can lie past the fold (a stiffening field), where Newton finds
+        // the unstable branch or none: then caps closer to the flat state.
+        let first = first_degree(self.tol);
+        let mut sol = None;
+        for shrink in CAP_SHRINK {
+            let basis = Basis::new(first);
+            let u = self.cap(&basis, k + shrink * (l0 - k));
+            if let Some(s) = self.newton(basis, u, p).filter(stable) {
+                sol = Some(s);
+                break;
             }
+        }
+        let mut sol = sol?;
+        loop {
             let tail = Self::tail(&sol);
             let n = sol.basis.n;
             if tail <= TAIL * self.tol {
@@ -426,9 +439,12 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             }
             // The coefficients decay geometrically: the degree that brings the tail below
             // the bar, from the decay rate seen so far, with a margin; at least 1.5× n.
-            let next = Self::next_degree(&sol, TAIL * self.tol).clamp(n + n / 2, MAX_DEGREE);
-            basis = Basis::new(next);
-            u = Self::interpolated(&sol, &basis);
+            let next = Self::next_degree(&sol, TAIL * self.tol)
+                .max(n + n / 2)
+                .min(MAX_DEGREE);
+            let basis = Basis::new(next);
+            let u = Self::interpolated(&sol, &basis);
+            sol = self.newton(basis, u, p).filter(stable)?;
         }
     }
 

@@ -292,10 +292,13 @@ fn collocated_with<M: MagnetTerm>(
         prestretch: problem.prestretch,
     };
     // The rules of a shooting solve (tolerance, pre-stretch) hold here too.
-    let c = Collocation::new(
-        Shooting::new(meridian, problem.tolerance)?.meridian,
-        problem.tolerance,
-    );
+    let s = Shooting::new(meridian, problem.tolerance)?;
+    if p == 0.0 {
+        // The flat state is exact: nothing to discretise.
+        let flat = s.state(problem.prestretch, 0.0, &grid)?;
+        return Ok((flat, CollocationStats::default()));
+    }
+    let c = Collocation::new(s.meridian, problem.tolerance);
     let eq = c
         .equilibrium_at(p.abs(), None, None, &grid)
         .ok_or(SolverError::NoConvergence {
