@@ -6,12 +6,18 @@
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium  # 100 × (P = 0.6, qu2024 κ = 0.1, tol 1e-6)
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! valgrind --tool=callgrind target/release/examples/profile wrinkled relaxed  # 100 × (P = 0.6, qu2024 κ = 1.3)
+//! valgrind --tool=callgrind target/release/examples/profile equilibrium qu2024 free collocation 1e-8
 //! ```
+//!
+//! `equilibrium` takes a model, a fibre, a discretisation (`shooting`, `collocation`) and a
+//! tolerance (default 1e-6), and prints the pole height's error against a 1e-12 shot.
 //!
 //! `crates/hmem-bench/README.md` ("Fixed workloads under callgrind") lists their counts.
 
 use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, Wrinkling};
-use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history};
+use hmem_solver::{
+    Control, Discretisation, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history,
+};
 
 fn creep() -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
@@ -41,15 +47,17 @@ fn creep() -> Result<f64, Box<dyn std::error::Error>> {
 fn one_equilibrium(
     magnet: Magnet,
     wrinkling: Wrinkling,
+    solver: Discretisation,
+    tolerance: f64,
 ) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
         wrinkling,
-        solver: Default::default(),
+        solver,
         prestretch: 1.0,
         control: Control::Pressure(0.6),
         material: Material::hyperelastic(),
         magnet: Some(magnet),
-        tolerance: 1e-6,
+        tolerance,
         output_points: 0,
     };
     // A hundred solves, so that the count is the solver's and not the process start-up's.
@@ -58,6 +66,21 @@ fn one_equilibrium(
         height = equilibrium(std::hint::black_box(&problem), None)?.pole_height;
     }
     Ok(height)
+}
+
+/// The pole height of the `equilibrium` workload shot at tolerance 1e-12 (once).
+fn one_reference(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
+    let problem = Problem {
+        wrinkling: Wrinkling::Flagged,
+        solver: Discretisation::Shooting,
+        prestretch: 1.0,
+        control: Control::Pressure(0.6),
+        material: Material::hyperelastic(),
+        magnet: Some(magnet),
+        tolerance: 1e-12,
+        output_points: 0,
+    };
+    Ok(equilibrium(&problem, None)?.pole_height)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -70,7 +93,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .and_then(|w| Wrinkling::from_name(w))
             .ok_or("wrinkled flagged|relaxed")?;
         let magnet = Magnet::new(MagnetModel::Qu2024, 1.3);
-        let height = one_equilibrium(magnet, wrinkling)?;
+        let height = one_equilibrium(magnet, wrinkling, Discretisation::Shooting, 1e-6)?;
         println!("{which}: pole height {height:.15}");
         return Ok(());
     }
@@ -83,16 +106,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(name) => Fibre::from_name(name).ok_or(format!("unknown fibre `{name}`"))?,
         None => Fibre::Free,
     };
+    let solver = match args.get(3) {
+        Some(name) => Discretisation::from_name(name).ok_or(format!("unknown solver `{name}`"))?,
+        None => Discretisation::Shooting,
+    };
+    let tolerance: f64 = match args.get(4) {
+        Some(t) => t.parse()?,
+        None => 1e-6,
+    };
+    let magnet = Magnet {
+        model,
+        coupling: 0.1,
+        fibre,
+    };
     let height = match which.as_str() {
         "creep" => creep()?,
-        "equilibrium" => one_equilibrium(
-            Magnet {
-                model,
-                coupling: 0.1,
-                fibre,
-            },
-            Wrinkling::Flagged,
-        )?,
+        "equilibrium" => {
+            let h = one_equilibrium(magnet, Wrinkling::Flagged, solver, tolerance)?;
+            let reference = one_reference(magnet)?;
+            println!(
+                "relative error of the pole height: {:.1e}",
+                (h / reference - 1.0).abs()
+            );
+            h
+        }
         other => return Err(format!("unknown workload `{other}`: creep or equilibrium").into()),
     };
     println!("{which}: pole height {height:.15}");
