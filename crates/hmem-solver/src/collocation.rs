@@ -383,7 +383,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
 
     /// Load control: the stable equilibrium at pressure `p > 0` (below `limit` if known), with
     /// fields on `grid`; `hint` is a pole stretch near the answer. `None` if Newton does not
-    /// converge to the stable branch within [`MAX_DEGREE`]; the caller then shoots, which also
+    /// converge to the stable branch up to degree 128; the caller then shoots, which also
     /// diagnoses why (above the limit pressure, no tension state, ...).
     pub fn equilibrium_at(
         &self,
@@ -403,7 +403,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
 
     fn solve(&self, p: f64, limit: Option<&LimitPoint>, hint: Option<f64>) -> Option<Solution> {
         let k = self.meridian.prestretch;
-        if !(p > 0.0 && p.is_finite()) || !self.applies() {
+        if !(p > 0.0 && p.is_finite() && self.applies()) {
             return None;
         }
         let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
