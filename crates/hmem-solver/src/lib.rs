@@ -19,6 +19,7 @@
 // `!(x > 0.0)` is written on purpose throughout: a NaN must take the failure branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod collocation;
 mod creep;
 mod error;
 pub mod history;
@@ -40,6 +41,7 @@ mod stepper;
 mod study;
 mod sweep;
 
+pub use collocation::{Collocation, CollocationStats, Discretisation};
 pub use error::{ErrorKind, SolverError};
 pub use history::{
     History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME, ZONE_NAMES,
@@ -50,7 +52,8 @@ pub use meridian::{Meridian, RimState};
 pub use method::Method;
 pub use problem::{
     Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, curve_until, equilibrium,
-    equilibrium_paper, history, history_until, limit_point, solve, solve_with_limit,
+    equilibrium_collocated, equilibrium_paper, history, history_until, limit_point, solve,
+    solve_with_limit,
 };
 pub use program::Program;
 pub use rk::Stats;

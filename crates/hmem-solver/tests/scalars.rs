@@ -18,6 +18,7 @@ fn problem(p: f64, material: Material) -> Problem {
         tolerance: 1e-7,
         output_points: 41,
         wrinkling: Default::default(),
+        solver: Default::default(),
     }
 }
 
