@@ -354,14 +354,27 @@ fn progress_bar(end: f64) -> ProgressBar {
 /// With wrinkles flagged, a zone of σ2 < 0 (at t = 0 or at any step of a history) is where
 /// the paper's membrane theory carries a compression no membrane can: say so, and how to
 /// solve it (docs/model.md §6).
+/// With wrinkles relaxed, a history that has a zone after t = 0 carries a dashpot field with
+/// a kink at the moving boundary, which its polynomial in R² resolves only to about 1e-6:
+/// say so, since the error estimate does not see it (docs/model.md §6, "Creep").
 fn wrinkle_warning(job: &Job, outcome: &Outcome) -> Option<String> {
-    if job.problem.wrinkling != Wrinkling::Flagged {
-        return None;
-    }
     let (at_start, history) = match outcome {
         Outcome::Equilibrium(report) => (Some(report), None),
         Outcome::History(h) => (h.initial.as_ref(), Some(&h.history)),
     };
+    if job.problem.wrinkling == Wrinkling::Relaxed {
+        let zone_in_creep = history?
+            .points
+            .iter()
+            .any(|p| p.time > 0.0 && !p.wrinkled.is_empty());
+        return zone_in_creep.then(|| {
+            "warning: a wrinkled zone is present during the creep: the dashpot stretches have \
+             a kink at its moving boundary, which hmem's polynomial representation resolves \
+             to about 1e-6 in the pole height and 1e-4 in the zone boundary, whatever the \
+             tolerance (docs/model.md §6, Creep)"
+                .to_string()
+        });
+    }
     let first = at_start
         .and_then(|r| r.wrinkled.first().map(|z| (0.0, *z)))
         .or_else(|| {
