@@ -44,3 +44,9 @@ SNES_OPTIONS = {
     "ksp_type": "preonly",
     "pc_type": "lu",
 }
+
+# Relaxed wrinkling (membrane.py): the relaxed energy is only C1 and has no stiffness at a
+# slack point, which a Newton iterate far from the solution can reach in whole cells (a
+# zero pivot). A shifted LU factorization survives it; the converged state is the root of
+# the same residual (the shift only changes the steps).
+RELAXED_SNES_OPTIONS = {**SNES_OPTIONS, "pc_factor_shift_type": "nonzero"}
