@@ -29,7 +29,8 @@ import membrane as M  # noqa: E402  (imports dolfinx)
 
 IMPORT_SECONDS = time.perf_counter() - T_START
 
-SCENE_KEYS = {"title", "prestretch", "pressure", "material", "magnet", "time", "tolerance"}
+SCENE_KEYS = {"title", "prestretch", "pressure", "material", "magnet", "time", "tolerance",
+              "wrinkling", "output_points"}
 
 
 class InputError(ValueError):
@@ -71,26 +72,76 @@ def load_scene(path: pathlib.Path) -> dict:
         _check_keys(s["time"], {"end", "outputs"}, f"{path}: time")
         tm = {"end": float(s["time"]["end"]),
               "outputs": [float(t) for t in s["time"].get("outputs", [s["time"]["end"]])]}
+    wrinkling = s.get("wrinkling", "flagged")
+    if wrinkling not in ("flagged", "relaxed"):
+        raise InputError(f"{path}: unknown wrinkling {wrinkling!r} (flagged | relaxed)")
     return {"k": float(s["prestretch"]), "P": float(s["pressure"]), "branches": branches,
-            "magnet": magnet, "coupling": coupling, "fibre": fibre, "time": tm}
+            "magnet": magnet, "coupling": coupling, "fibre": fibre, "time": tm,
+            "wrinkling": wrinkling}
 
 
 def _tname(t):
     return f"{t:g}"
 
 
-def compute_level(kind, sc, quantities, level, disc):
+def _wrinkle_start(zones):
+    """The inner end of the first wrinkled interval (None: no zone)."""
+    return zones[0][0] if zones else None
+
+
+def compute_level(kind, sc, quantities, level, disc, case=None):
     """Returns ({quantity: value}, compile_seconds) for one refinement level."""
     ne, deg = level["mesh"], disc["degree"]
-    mk = lambda branches: M.Membrane(ne, degree=deg, k=sc["k"], magnet=sc["magnet"],  # noqa
-                                     coupling=sc["coupling"], branches=branches,
-                                     fibre=sc["fibre"],
-                                     gamma_degree=disc.get("gamma_degree"))
+    relaxed = sc["wrinkling"] == "relaxed"
+
+    def mk(branches, nodes=None):
+        return M.Membrane(ne if nodes is None else len(nodes) - 1, degree=deg, k=sc["k"],
+                          magnet=sc["magnet"], coupling=sc["coupling"], branches=branches,
+                          fibre=sc["fibre"], gamma_degree=disc.get("gamma_degree"),
+                          wrinkling=sc["wrinkling"], nodes=nodes)
     out, comp = {}, 0.0
     diag = {}
     static_q = [q for q in quantities if not q.startswith("limit_")]
     limit_q = [q for q in quantities if q.startswith("limit_")]
-    if kind == "static":
+    band = disc.get("zone_band", {"factor": 16, "halfwidth_cells": 2})
+    if kind == "static" and (relaxed or "wrinkle_start" in quantities):
+        # a zone boundary: pass 1 on the uniform mesh locates it, pass 2 on a mesh refined
+        # `factor` x on +- halfwidth_cells base cells around it (relaxed: with a node moved
+        # onto every boundary, fit_nodes) solves again
+        m = mk(sc["branches"])
+        comp += m.compile_seconds
+        m.equilibrium(sc["P"])
+        w = band["halfwidth_cells"] / ne
+        bands = [(b - w, b + w, band["factor"]) for zz in m.wrinkled_zones() for b in zz
+                 if 0.0 < b < 1.0]
+        if bands:
+            m = mk(sc["branches"], M.graded_nodes(ne, bands))
+            comp += m.compile_seconds
+            m.equilibrium(sc["P"], fit=relaxed)
+            if relaxed:
+                diag["fit_iterations"] = len(m.fit_history)
+        diag["cells"] = m.ne
+        diag["min_hoop_stress"] = m.min_hoop_stress()
+        if relaxed:
+            diag["min_hoop_stress_relaxed"] = m.min_hoop_stress_relaxed()
+        diag["wrinkled"] = m.wrinkled_zones()
+        ws = _wrinkle_start(diag["wrinkled"])
+        for q in static_q:
+            if q == "pole_height":
+                out[q] = m.pole_height()
+            elif q == "pole_stretch":
+                out[q] = m.pole_stretch()
+            elif q == "volume":
+                out[q] = m.volume()
+            elif q == "wrinkle_start":
+                if ws is None:
+                    raise SolveError("wrinkle_start asked for, but no wrinkled zone")
+                out[q] = ws
+            else:
+                raise InputError(f"unknown static quantity {q}")
+        if limit_q:
+            raise InputError("limit quantities are not computed with a zone boundary")
+    elif kind == "static":
         m = mk(sc["branches"])   # xi = 1: the instantaneous (t = 0) response
         comp += m.compile_seconds
         m.equilibrium(sc["P"])
@@ -121,14 +172,39 @@ def compute_level(kind, sc, quantities, level, disc):
     elif kind == "creep":
         if sc["time"] is None:
             raise InputError("creep case needs a scene with time")
-        m = mk(sc["branches"])
+        # a band of the case: the mesh refined `factor` x on [a, b], where the zone
+        # boundary moves during the history (fixed mesh: the dashpot variables stay at
+        # their quadrature points)
+        nodes = None
+        if case is not None and "band" in case:
+            a, b = case["band"]
+            nodes = M.graded_nodes(ne, [(a, b, band["factor"])])
+        m = mk(sc["branches"], nodes)
         comp += m.compile_seconds
         res = m.creep(sc["P"], sc["time"]["outputs"], level["dt"])
         diag[f"min_hoop_stress@t={_tname(max(res))}"] = m.min_hoop_stress()
+        if nodes is not None:
+            diag["cells"] = m.ne
+        if relaxed:
+            m.check_relaxed()
+            diag[f"min_hoop_stress_relaxed@t={_tname(max(res))}"] = \
+                m.min_hoop_stress_relaxed()
+            ends = [b for _, zz in m.zone_track for z in zz for b in z if 0.0 < b < 1.0]
+            diag["boundary_range"] = [min(ends), max(ends)] if ends else None
+            if nodes is not None and ends and not (a <= min(ends) and max(ends) <= b):
+                raise SolveError(f"zone boundaries {diag['boundary_range']} leave the "
+                                 f"refined band {case['band']}")
+        if relaxed or "wrinkle_start" in quantities:
+            diag["wrinkled"] = {_tname(t): v[3] for t, v in res.items()}
         idx = {"pole_height": 0, "pole_stretch": 1, "volume": 2}
         for q in quantities:
             for t, v in res.items():
-                out[f"{q}@t={_tname(t)}"] = v[idx[q]]
+                if q == "wrinkle_start":
+                    ws = _wrinkle_start(v[3])
+                    if ws is not None:
+                        out[f"{q}@t={_tname(t)}"] = ws
+                else:
+                    out[f"{q}@t={_tname(t)}"] = v[idx[q]]
     elif kind == "instability":
         m = mk(sc["branches"])
         comp += m.compile_seconds
@@ -159,7 +235,7 @@ def run_case(case, scenes_dir, disc, out_dir):
     t0 = time.perf_counter()
     results, comp = [], 0.0
     for lev in levels:
-        vals, c = compute_level(kind, sc, case["quantities"], lev, disc)
+        vals, c = compute_level(kind, sc, case["quantities"], lev, disc, case)
         results.append(vals)
         comp += c
     elapsed = time.perf_counter() - t0
@@ -169,6 +245,8 @@ def run_case(case, scenes_dir, disc, out_dir):
     for q, v in fine.items():
         if q.startswith("_"):
             continue
+        if q not in coarse:
+            raise SolveError(f"{name}: {q} only at the fine level (a zone at one level only)")
         entry = {"value": v, "refinement_change": v - coarse[q], "mesh": lf["mesh"],
                  "degree": disc["degree"], "dt": lf.get("dt")}
         if kind == "instability":
@@ -182,6 +260,15 @@ def run_case(case, scenes_dir, disc, out_dir):
     diagnostics = {"_doc": "not compared: min over the quadrature points of the total hoop "
                    "Cauchy stress sigma2/G (< 0 means a wrinkling region, outside plain "
                    "membrane theory); fine level", **fine.get("_diagnostics", {})}
+    if "wrinkled" in diagnostics:
+        diagnostics["_doc_zones"] = (
+            "wrinkled: the zones (relaxed: in the wrinkled state; flagged: sigma2 < 0), per "
+            "output time for creep; cells: cells of the refined mesh; fit_iterations: node "
+            "moves onto the zone boundary; min_hoop_stress_relaxed: min hoop stress of the "
+            "relaxed energy (>= 0); boundary_range: the zone ends over every time step")
+        if "wrinkle_start" in case["quantities"]:
+            diagnostics["_doc_zones"] += ("; wrinkle_start: the inner end of the first "
+                                          "wrinkled zone")
     doc = {"scene": name, "kind": kind, "quantities": quantities, "diagnostics": diagnostics,
            "solve_seconds": round(elapsed - comp, 3), "compile_seconds": round(comp, 3)}
     with open(out_dir / f"{name}.json", "w") as f:
