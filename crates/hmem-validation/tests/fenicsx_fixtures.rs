@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use hmem_validation::{compare, table, thin_solid, thin_solid_table};
+use hmem_validation::{Check, compare, table, thin_solid, thin_solid_table};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -27,18 +27,34 @@ fn hmem_agrees_with_the_fenicsx_fixtures() {
         table(&failed.into_iter().cloned().collect::<Vec<_>>())
     );
     // The snapshot keeps values to 10 digits and differences to one digit above 1e-10 (below
-    // that they are round-off of the two solvers), so review shows any real move.
+    // that they are round-off of the two solvers), so review shows any real move. A reported
+    // row shows hmem's change under a 10x looser tolerance instead of a tolerance.
     let mut snap = String::new();
-    for r in &rows {
-        let diff = if r.relative_difference < 1e-10 {
+    let digit = |x: f64| {
+        if x.abs() < 1e-10 {
             "<1e-10".to_string()
         } else {
-            format!("{:.0e}", r.relative_difference)
+            format!("{x:.0e}")
+        }
+    };
+    for r in &rows {
+        let diff = digit(r.relative_difference);
+        let check = match r.check {
+            Check::Tolerance(tol) => format!("tol {tol:.0e}"),
+            Check::Reported { hmem_change } => format!("reported, hmem Δ {}", digit(hmem_change)),
         };
         snap.push_str(&format!(
-            "{:<28} {:<26} hmem {:.10e}  fenicsx {:.10e}  diff {diff:>6}  tol {:.0e}\n",
-            r.scene, r.quantity, r.hmem, r.fenicsx, r.tolerance
+            "{:<28} {:<26} hmem {:.10e}  fenicsx {:.10e}  diff {diff:>6}  {check}\n",
+            r.scene, r.quantity, r.hmem, r.fenicsx
         ));
+    }
+    // Relaxed wrinkling is compared (t = 0 and creep) for qu2024 and yan2023.
+    for scene in ["relaxed_qu2024_cp05_creep", "relaxed_yan2023_cm05_creep"] {
+        assert!(
+            rows.iter()
+                .any(|r| r.scene == scene && r.quantity.starts_with("wrinkle_start@t=")),
+            "{scene}: no zone boundary compared"
+        );
     }
     insta::assert_snapshot!("fenicsx_comparison", snap);
     println!("{text}");
