@@ -1,7 +1,7 @@
 //! The membrane's energy density: spring + Maxwell branches + magnet (docs/model.md §3).
 
 use crate::branch::MaxwellBranch;
-use crate::derivs::EnergyDerivs;
+use crate::derivs::{EnergyDerivs, neo_hookean};
 use crate::error::PhysicsError;
 use crate::fibre::ShearState;
 use crate::magnet::MagnetTerm;
@@ -213,20 +213,48 @@ impl<M: MagnetTerm> Membrane<M> {
     #[inline]
     pub fn energy_unrelaxed(&self, s: &Stretch, xi: &[f64]) -> EnergyDerivs {
         let mut d = self.material.spring.energy(s);
+        if !self.material.branches.is_empty() {
+            d += self.branches_energy(s, xi);
+        }
         if M::SHEARS {
             let mut shear = ShearState::spring(self.material.spring.modulus);
             for (b, x) in self.material.branches.iter().zip(xi.chunks_exact(3)) {
-                d += b.energy(s, x[0], x[1]);
                 shear.add_branch(b.fraction, x[0], x[1], x[2]);
             }
             self.magnet.add_free_fibre(s, &shear, &mut d);
             return d;
         }
-        for (b, x) in self.material.branches.iter().zip(xi.chunks_exact(2)) {
-            d += b.energy(s, x[0], x[1]);
-        }
         self.magnet.add_to(s, &mut d);
         d
+    }
+
+    /// The energy of all Maxwell branches at `s`. Each is the neo-Hookean form
+    /// g/2 (a λ1² + b λ2² + c λ3² − 3) of `derivs`, linear in (g a, g b, g c): with several
+    /// branches those are summed first and the form evaluated once (a scene with many
+    /// branches spends its time here); one branch takes its own form, as always.
+    #[inline]
+    fn branches_energy(&self, s: &Stretch, xi: &[f64]) -> EnergyDerivs {
+        let branches = &self.material.branches;
+        let stride = Self::per_branch();
+        match branches.len() {
+            0 => EnergyDerivs::default(),
+            1 => branches[0].energy(s, xi[0], xi[1]),
+            _ => {
+                let (mut a, mut b, mut c, mut g) = (0.0, 0.0, 0.0, 0.0);
+                for (br, x) in branches.iter().zip(xi.chunks_exact(stride)) {
+                    let (x1, x2) = (x[0] * x[0], x[1] * x[1]);
+                    let inv = br.fraction / (x1 * x2);
+                    a += inv * x2;
+                    b += inv * x1;
+                    c += br.fraction * x1 * x2;
+                    g += br.fraction;
+                }
+                let mut d = neo_hookean(1.0, a, b, c, s.l1, s.l2);
+                // The form's constant is −3/2 per unit g.
+                d.w += 1.5 * (1.0 - g);
+                d
+            }
+        }
     }
 
     /// `dξ/dt` of every branch at one material point (docs/model.md §5), written into `rate`;
@@ -375,6 +403,33 @@ mod tests {
                 check_derivatives(&Membrane::new(viscous(), Yan2023Free { m }), s, &xi);
                 let e = Membrane::new(viscous(), Yan2023Free { m }).energy(&s, &xi);
                 assert!(e.w.is_finite() && e.dphiphi.is_finite(), "{e:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn several_branches_sum_to_their_own_energies() {
+        let m = Membrane::new(viscous(), NoField);
+        let xi = [1.1, 0.9, 1.3, 1.05];
+        for (l1, l2, phi) in POINTS {
+            let s = Stretch::new(l1, l2, phi);
+            let mut sum = m.material.spring.energy(&s);
+            for (b, x) in m.material.branches.iter().zip(xi.chunks_exact(2)) {
+                sum += b.energy(&s, x[0], x[1]);
+            }
+            let got = m.energy(&s, &xi);
+            for (a, b) in [
+                (got.w, sum.w),
+                (got.d1, sum.d1),
+                (got.d2, sum.d2),
+                (got.d11, sum.d11),
+                (got.d12, sum.d12),
+                (got.d22, sum.d22),
+            ] {
+                assert!(
+                    (a - b).abs() <= 1e-14 * (1.0 + b.abs()),
+                    "{got:?} vs {sum:?}"
+                );
             }
         }
     }
