@@ -90,6 +90,10 @@ pub struct HistoryStatsSummary {
     pub rejected: usize,
     pub equilibria: usize,
     pub radial_nodes: usize,
+    /// Accepted steps of the stiff method (0 when the scene never tested stiff).
+    pub implicit_steps: usize,
+    /// Linear models (approximate Jacobians) the stiff method computed.
+    pub linear_models: usize,
 }
 
 impl Summary {
@@ -192,6 +196,8 @@ impl Summary {
                 rejected: h.stats.rejected,
                 equilibria: h.stats.equilibria,
                 radial_nodes: h.stats.radial_nodes,
+                implicit_steps: h.stats.implicit_steps,
+                linear_models: h.stats.linear_models,
             },
         });
         s

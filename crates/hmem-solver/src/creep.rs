@@ -22,6 +22,7 @@
 mod control;
 mod fold_watch;
 mod ramp;
+mod stiff;
 
 use std::cell::Cell;
 
@@ -69,16 +70,43 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     /// The last fold observed, where a stage that must bracket its equilibrium looks for
     /// the current one.
     last_fold: Cell<Option<LimitPoint>>,
+    integrator: Integrator,
 }
 
-/// One stage: the equilibrium under given ξ and its creep rate at the nodes.
+/// One stage: the equilibrium under given ξ, its stretches and its creep rate at the nodes.
 struct Stage {
     pole_stretch: f64,
     rate: Vec<f64>,
+    stretch: Vec<Stretch>,
+}
+
+/// Which integrator a history steps ξ with (docs/model.md §5): the scenes choose
+/// [`Integrator::Automatic`]; the others are for tests that compare the two.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Integrator {
+    /// Dormand–Prince until the scene tests stiff, then the extrapolated linearly implicit
+    /// Euler method (`stiff`).
+    Automatic,
+    /// Dormand–Prince throughout.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Explicit,
+    /// The extrapolated linearly implicit Euler method from t = 0.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Implicit,
 }
 
 /// Tolerance of the equilibria inside the time stepper relative to the history's own.
 const EQUILIBRIUM_TOL: f64 = 0.1;
+
+/// Accepted steps after which the stiff method renews its linear model: a W-method keeps
+/// its order with an old one, but its damping of the stiff part wants one near the state.
+const MODEL_STEPS: usize = 20;
+
+/// The drift of the pole stretch (relative to λ0 − k) after which the stiff method renews
+/// its linear model before the next step: a creeping membrane's response changes with it
+/// (two branches of τ = 1e-3 and 1 creeping to the fold at P = 0.9: 4494 equilibria at 2 %,
+/// 5267 without; a relaxed membrane does not drift).
+const MODEL_DRIFT: f64 = 0.02;
 
 impl<'a, M: MagnetTerm> Adaptive<'a, M> {
     pub(crate) fn new(problem: HistoryProblem<'a, M>, tol: f64, grid: &'a [f64]) -> Self {
@@ -88,7 +116,15 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             grid,
             fold_jacobian: Cell::default(),
             last_fold: Cell::default(),
+            integrator: Integrator::Automatic,
         }
+    }
+
+    /// The same method with another integrator (tests).
+    #[cfg(test)]
+    pub(crate) fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self
     }
 
     /// The history from t = 0 to the end or to the loss of equilibrium.
@@ -156,16 +192,19 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             let per_branch = Membrane::<M>::per_branch();
             let mut rate = vec![0.0; xi.len()];
             let mut local = vec![0.0; w];
+            let mut stretch = Vec::with_capacity(nodes.len());
             for j in 0..nodes.len() {
                 let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
                 let (r, out) = (nodes.radius[j], &mut rate[j * w..(j + 1) * w]);
                 nodal_to_local(&xi[j * w..(j + 1) * w], r, per_branch, &mut local);
                 m.internal_rate(&st, &local, out);
                 rate_to_nodal(out, r, per_branch);
+                stretch.push(st);
             }
             Ok(Stage {
                 pole_stretch: l0,
                 rate,
+                stretch,
             })
         })
     }
@@ -243,8 +282,10 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         }
     }
 
-    /// One Dormand–Prince step of size `h` from (t, ξ): the new ξ, its error estimate and
-    /// the stage at the new point.
+    /// One Dormand–Prince step of size `h` from (t, ξ): the new ξ, its error estimate, the
+    /// stage at the new point and |hλ| of the dominant eigenvalue, estimated from the last
+    /// two stages (which share the time t + h) as h‖k7 − k6‖/‖y7 − y6‖ (Hairer's stiffness
+    /// test; see `stiff`).
     fn dormand_prince_step(
         &self,
         t: f64,
@@ -253,7 +294,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         xi: &[f64],
         first: &Stage,
         stats: &mut HistoryStats,
-    ) -> Result<(Vec<f64>, f64, Stage), SolverError> {
+    ) -> Result<(Vec<f64>, f64, Stage, f64), SolverError> {
         let n = xi.len();
         let mut k: Vec<Vec<f64>> = Vec::with_capacity(7);
         k.push(first.rate.clone());
@@ -261,6 +302,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         // extrapolation to its time, which usually leaves a single shot to converge.
         let mut known: Vec<(f64, f64)> = vec![(0.0, first.pole_stretch)];
         let mut last = None;
+        let mut sixth = Vec::new();
         for s in 1..7 {
             let hint = Some(extrapolate(&known, C[s] * h));
             let mut y = xi.to_vec();
@@ -277,7 +319,9 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                 known.push((C[s] * h, st.pole_stretch));
             }
             k.push(st.rate.clone());
-            if s == 6 {
+            if s == 5 {
+                sixth = y;
+            } else if s == 6 {
                 last = Some((y, st));
             }
         }
@@ -291,7 +335,66 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             let sc = self.tol * (1.0 + xi[i].abs().max(ynew[i].abs()));
             err = err.max((h * e / sc).abs());
         }
-        Ok((ynew, err, st))
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            num += (k[6][i] - k[5][i]).powi(2);
+            den += (ynew[i] - sixth[i]).powi(2);
+        }
+        let h_lambda = if den > 0.0 {
+            h * (num / den).sqrt()
+        } else {
+            0.0
+        };
+        Ok((ynew, err, st, h_lambda))
+    }
+
+    /// One step of size `h` from (t, ξ) by the integrator `stepper` is at: the new ξ, its
+    /// error estimate and the stage at the new point, and |hλ| for an explicit step.
+    #[allow(clippy::too_many_arguments)]
+    fn single_step(
+        &self,
+        stepper: &Stepper,
+        t: f64,
+        h: f64,
+        nodes: &Nodes,
+        xi: &[f64],
+        first: &Stage,
+        stats: &mut HistoryStats,
+    ) -> Result<(Vec<f64>, f64, Stage, f64), SolverError> {
+        match stepper {
+            Stepper::Explicit(_) => self.dormand_prince_step(t, h, nodes, xi, first, stats),
+            Stepper::Implicit { model, .. } => {
+                let model = model.as_ref().ok_or(SolverError::NoConvergence {
+                    what: "the stiff creep step (no linear model)",
+                    evaluations: 0,
+                })?;
+                let (y, err, st) = self.extrapolation_step(t, h, nodes, xi, first, model, stats)?;
+                Ok((y, err, st, 0.0))
+            }
+        }
+    }
+}
+
+/// Where the integrator of a history is: the explicit pair with its stiffness test, or the
+/// stiff method with its linear model (recomputed when stale), the steps it took with it,
+/// and whether the model is fresh (computed at the state the next step starts from).
+enum Stepper {
+    Explicit(stiff::StiffnessTest),
+    Implicit {
+        model: Option<stiff::LinearModel>,
+        age: usize,
+        fresh: bool,
+    },
+}
+
+impl Stepper {
+    /// The stiff method, its linear model still to be computed.
+    fn implicit() -> Self {
+        Self::Implicit {
+            model: None,
+            age: 0,
+            fresh: false,
+        }
     }
 }
 
@@ -311,6 +414,7 @@ pub(crate) struct AdaptiveRun<'s, 'a, M: MagnetTerm> {
     min_dissipation: f64,
     control: StepController,
     watch: FoldWatch,
+    stepper: Stepper,
     stats: HistoryStats,
 }
 
@@ -344,6 +448,14 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
         stats.radial_nodes = nodes.len();
         let xi = unrelaxed_at(&method.problem.membrane(0.0), nodes.len());
         let stage = method.stage(0.0, &nodes, &xi, Some(eq.pole_stretch), &mut stats)?;
+        let mut control =
+            StepController::new(method.problem.material, method.tol, method.problem.spec.end);
+        let stepper = if method.integrator == Integrator::Implicit {
+            control.set_error_order(stiff::ERROR_ORDER);
+            Stepper::implicit()
+        } else {
+            Stepper::Explicit(stiff::StiffnessTest::default())
+        };
         Ok(Start::Ready(Self {
             method,
             nodes,
@@ -353,12 +465,9 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             eq,
             limit,
             min_dissipation: 0.0,
-            control: StepController::new(
-                method.problem.material,
-                method.tol,
-                method.problem.spec.end,
-            ),
+            control,
             watch: FoldWatch::new(method.tol),
+            stepper,
             stats,
         }))
     }
@@ -399,12 +508,14 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
 }
 
 impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
-    /// One Dormand–Prince attempt towards `stop`, once the fold watch has had its say (near
-    /// the predicted t_c the step is capped; close enough, t_c is located instead). An
-    /// attempt whose stages find no equilibrium, or whose end state cannot be observed, or
-    /// across which the branch folds, is rejected and halved; one whose error is too large
-    /// is rejected and shortened.
+    /// One attempt towards `stop` (Dormand–Prince, or the stiff method once the scene has
+    /// tested stiff), once the fold watch has had its say (near the predicted t_c the step is
+    /// capped; close enough, t_c is located instead). An attempt whose stages find no
+    /// equilibrium, or whose end state cannot be observed, or across which the branch
+    /// folds, is rejected and halved; one whose error is too large is rejected and
+    /// shortened.
     fn advance(&mut self, stop: f64) -> Result<StepOutcome, SolverError> {
+        self.refresh_model();
         match self.watch.approach(self.t) {
             Approach::Locate { span } => {
                 if let Some(instability) = self.locate(span)? {
@@ -417,7 +528,8 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         }
         let (method, t) = (self.method, self.t);
         let attempt = self.control.attempt(t, stop);
-        let taken = method.dormand_prince_step(
+        let taken = method.single_step(
+            &self.stepper,
             t,
             attempt.size,
             &self.nodes,
@@ -425,7 +537,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             &self.stage,
             &mut self.stats,
         );
-        let (xi, err, stage) = match taken {
+        let (xi, err, stage, h_lambda) = match taken {
             Ok(r) => r,
             Err(e) if fold_within(&e) => {
                 // A stage found no equilibrium: the fold lies within this step.
@@ -437,6 +549,12 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         if !StepController::accepts(err) {
             self.stats.rejected += 1;
             self.control.reject(attempt, err);
+            if let Stepper::Implicit { model, fresh, .. } = &mut self.stepper {
+                // A model from an earlier state may be what the error is: renew it once.
+                if !*fresh {
+                    *model = None;
+                }
+            }
             return Ok(StepOutcome::Rejected);
         }
         let tn = if attempt.hits_stop {
@@ -461,11 +579,62 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         self.control.accept(attempt, err);
         (self.t, self.xi, self.stage) = (tn, xi, stage);
         (self.eq, self.limit, self.min_dissipation) = (eq, limit, d);
+        self.after_accepted(h_lambda);
         Ok(if attempt.hits_stop {
             StepOutcome::ReachedStop
         } else {
             StepOutcome::Accepted
         })
+    }
+
+    /// After an accepted step: the explicit pair's stiffness test (only with no fold in
+    /// sight, and when the integrator is chosen automatically) and, once stiff, the switch
+    /// to the stiff method; the stiff method's count of steps with its model.
+    fn after_accepted(&mut self, h_lambda: f64) {
+        let automatic = self.method.integrator == Integrator::Automatic;
+        let far = matches!(self.watch.approach(self.t), Approach::Far);
+        match &mut self.stepper {
+            Stepper::Explicit(test) => {
+                if test.stiff_after(h_lambda) && automatic && far {
+                    self.stepper = Stepper::implicit();
+                    self.control.set_error_order(stiff::ERROR_ORDER);
+                }
+            }
+            Stepper::Implicit { model, age, fresh } => {
+                self.stats.implicit_steps += 1;
+                *age += 1;
+                *fresh = false;
+                if let Some(m) = model {
+                    let (nodes, xi, stage) = (&self.nodes, &self.xi, &self.stage);
+                    self.method.refresh_local(m, self.t, nodes, xi, stage);
+                }
+            }
+        }
+    }
+
+    /// Gives the stiff method a linear model at the current state when it has none, when
+    /// its model is [`MODEL_STEPS`] steps old, or when the state has drifted from it
+    /// ([`MODEL_DRIFT`]).
+    pub(super) fn refresh_model(&mut self) {
+        let Stepper::Implicit { model, age, fresh } = &mut self.stepper else {
+            return;
+        };
+        let k = self.method.problem.prestretch;
+        let drifted = model.as_ref().is_some_and(|m| {
+            let d = (self.stage.pole_stretch - m.pole_stretch).abs();
+            d > MODEL_DRIFT * (m.pole_stretch - k).abs()
+        });
+        if model.is_none() || *age >= MODEL_STEPS || drifted {
+            let m = self.method.linear_model(
+                self.t,
+                &self.nodes,
+                &self.xi,
+                &self.stage,
+                &mut self.stats,
+            );
+            self.stats.linear_models += 1;
+            (*model, *age, *fresh) = (Some(m), 0, true);
+        }
     }
 
     /// Rejects an attempt that failed for another reason than its error: the next one is

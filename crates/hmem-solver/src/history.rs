@@ -108,6 +108,10 @@ pub struct HistoryStats {
     pub rejected: usize,
     pub equilibria: usize,
     pub radial_nodes: usize,
+    /// Accepted steps of the stiff method (ROS34PW2), 0 for a scene that never tests stiff.
+    pub implicit_steps: usize,
+    /// Linear models (approximate Jacobians) the stiff method computed.
+    pub linear_models: usize,
 }
 
 /// A creep history.

@@ -19,6 +19,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod creep;
+mod dense;
 mod error;
 pub mod history;
 mod internal;

@@ -242,6 +242,62 @@ fn hard_cases_settle() {
     settles(&pr, &sp);
 }
 
+/// Stiff relaxation: a branch far faster than the history relaxes fully, and the stepper
+/// then takes steps of the history's own scale (the stiff method), so the cost is bounded by
+/// the physics: at most a few hundred equilibria for t/τ = 1e10, 1e9, and 20 branches with
+/// τ over six decades. The relaxed state is the equilibrium of the spring alone
+/// (`Material::relaxed`).
+#[test]
+fn stiff_histories_relax_to_the_spring_alone_at_a_bounded_cost() {
+    let branches = |taus: &[f64], fraction: f64| {
+        Material::with_branches(
+            taus.iter()
+                .map(|&relaxation_time| MaxwellBranch {
+                    fraction,
+                    relaxation_time,
+                })
+                .collect(),
+        )
+        .unwrap()
+    };
+    let spread: Vec<f64> = (0..20)
+        .map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / 19.0))
+        .collect();
+    for (material, end, max_equilibria) in [
+        (branches(&[1e-9], 0.5), 10.0, 1000),
+        (branches(&[1.0], 0.5), 1e9, 1000),
+        (branches(&spread, 0.025), 1e6, 2500),
+    ] {
+        let tol = 1e-8;
+        let (mut problem, mut spec) = creep(0.6, end, tol);
+        problem.material = material;
+        spec.outputs = vec![end];
+        let h = run(&problem, &spec);
+        assert!(h.instability.is_none());
+        assert!(h.stats.implicit_steps > 0, "{:?}", h.stats);
+        assert!(
+            h.stats.equilibria < max_equilibria,
+            "end {end}: {:?}",
+            h.stats
+        );
+        let mut relaxed = problem.clone();
+        relaxed.material = problem.material.relaxed();
+        let spring = solve(&relaxed).unwrap().equilibrium;
+        let last = h.final_point().unwrap();
+        assert_eq!(last.time, end);
+        for (a, b) in [
+            (last.pole_height, spring.pole_height),
+            (last.pole_stretch, spring.pole_stretch),
+            (last.volume, spring.volume),
+        ] {
+            assert!(
+                (a - b).abs() < 10.0 * tol * b,
+                "end {end}: {a} vs relaxed {b}"
+            );
+        }
+    }
+}
+
 #[test]
 fn loading_programs_drive_the_history() {
     // Ramp the pressure from 0 to 0.8 over t in [0, 2], hold; same end state as a step load

@@ -7,6 +7,8 @@ use hmem_physics::Material;
 /// The proposed size of the next step.
 pub(super) struct StepController {
     h: f64,
+    /// 1/(order of the local error estimate): 1/5 for the Dormand–Prince pair.
+    exponent: f64,
 }
 
 /// One attempt: its size, and whether it ends exactly at the stop it was aimed at.
@@ -30,7 +32,12 @@ impl StepController {
         } else {
             end
         };
-        Self { h }
+        Self { h, exponent: 0.2 }
+    }
+
+    /// The local error estimate of the integrator is O(h^order) (3 for ROS34PW2).
+    pub fn set_error_order(&mut self, order: f64) {
+        self.exponent = 1.0 / order;
     }
 
     /// The next attempt from `t`: the proposed step, or exactly up to `stop` when it gets
@@ -53,10 +60,10 @@ impl StepController {
         err <= 1.0
     }
 
-    /// The attempt's error was too large: the next one is shorter by 0.9 err^(-1/5),
-    /// between 0.1 and 0.9.
+    /// The attempt's error was too large: the next one is shorter by 0.9 err^(-1/5)
+    /// (the exponent of the integrator), between 0.1 and 0.9.
     pub fn reject(&mut self, attempt: Attempt, err: f64) {
-        self.h = attempt.size * (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
+        self.h = attempt.size * (0.9 * err.powf(-self.exponent)).clamp(0.1, 0.9);
     }
 
     /// The attempt failed for another reason (no equilibrium within it, its end state not
@@ -65,14 +72,14 @@ impl StepController {
         self.h = 0.5 * attempt.size;
     }
 
-    /// The attempt was accepted: the next step grows by 0.9 err^(-1/5), between 0.2 and 5
-    /// (5 for a zero error); after a step cut short to land on a stop, the proposal is kept
-    /// unless the step taken was longer.
+    /// The attempt was accepted: the next step grows by 0.9 err^(-1/5) (the exponent of
+    /// the integrator), between 0.2 and 5 (5 for a zero error); after a step cut short to
+    /// land on a stop, the proposal is kept unless the step taken was longer.
     pub fn accept(&mut self, attempt: Attempt, err: f64) {
         let fac = if err == 0.0 {
             5.0
         } else {
-            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            (0.9 * err.powf(-self.exponent)).clamp(0.2, 5.0)
         };
         self.h = if attempt.hits_stop {
             self.h.max(attempt.size)

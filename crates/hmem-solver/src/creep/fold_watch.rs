@@ -112,11 +112,12 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     pub(super) fn locate(&mut self, span: f64) -> Result<Option<Box<Instability>>, SolverError> {
         let (method, t) = (self.method, self.t);
         let (nodes, xi, stage, limit) = (&self.nodes, &self.xi, &self.stage, &self.limit);
+        let stepper = &self.stepper;
         let stats = RefCell::new(&mut self.stats);
         let margin = |tau: f64| -> Option<f64> {
             let mut st = stats.borrow_mut();
-            let (y, _, _) = method
-                .dormand_prince_step(t, tau, nodes, xi, stage, &mut st)
+            let (y, _, _, _) = method
+                .single_step(stepper, t, tau, nodes, xi, stage, &mut st)
                 .ok()?;
             let (_, lim) = method
                 .fold(t + tau, nodes, &y, Some(limit), Some(stage.pole_stretch))
@@ -133,7 +134,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         let mut st = stats.borrow_mut();
         let y = if tau_state > 0.0 {
             method
-                .dormand_prince_step(t, tau_state, nodes, xi, stage, &mut st)?
+                .single_step(stepper, t, tau_state, nodes, xi, stage, &mut st)?
                 .0
         } else {
             xi.to_vec()

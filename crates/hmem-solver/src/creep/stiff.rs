@@ -1,0 +1,767 @@
+//! The stiff creep method (docs/model.md §5, "Stiff relaxation"): once the branches have
+//! relaxed, the explicit pair is held to steps of a few relaxation times by its stability,
+//! not its accuracy, so a history to t ≫ τ costs ~t/τ steps. The stepper then switches to
+//! the extrapolated linearly implicit Euler method (Deuflhard's LIMEX and Hairer & Wanner's
+//! SEULEX, Solving ODEs II §IV.9): from (t, ξ) the sequences of n_j = j sub-steps of
+//! h/n_j, j = 1 … K,
+//!
+//!   ξ_{i+1} = ξ_i + (I − (h/n_j) J̃)⁻¹ (h/n_j) ξ̇(t_i, ξ_i),
+//!
+//! combined by Aitken–Neville extrapolation into T_KK, of order K, with T_KK − T_K,K−1 as
+//! the error estimate. Every sub-step is linearly implicit Euler, so T_KK damps a stiff
+//! component to nothing (R(∞) = 0) and the steps grow with the solution's own time scale
+//! once the branches have relaxed.
+//!
+//! - The switch is Hairer's stiffness test of the Dormand–Prince pair: h‖k7 − k6‖/‖y7 − y6‖
+//!   estimates |hλ| of the dominant eigenvalue; 15 accepted steps above 2.5 (near the edge
+//!   of the pair's stability interval on the real axis, 3.3) without 6 in a row below it
+//!   make the scene stiff. A scene that never tests stiff runs exactly as before.
+//! - Linearly implicit Euler has an expansion in powers of h for any matrix J̃ in place of
+//!   the Jacobian ∂ξ̇/∂ξ (a W-method), so T_KK keeps its order with an approximate, reused
+//!   J̃; only the damping of stiff components needs J̃ to hold the stiff part.
+//!   [`LinearModel`] holds J̃ = D + E S: D and E the local derivatives of the rate law at
+//!   each node with respect to ξ and to the stretches (cheap, by central differences), S the
+//!   response of the equilibrium stretches at every node to ξ at one node. The equilibrium
+//!   sees ξ at a node only through the forces (W_λ1, W_λ2, W_φ) there, so S is probed along
+//!   the (at most three) directions of ξ that change those forces: exact for one branch,
+//!   the projection onto them for more, whatever the number of branches.
+//! - (I − hJ̃/n_j) is block-diagonal plus rank P (P probes), solved by the Woodbury formula.
+//! - A Rosenbrock–W method (ROS34PW2, order 3) was measured first: with 20 branches spread
+//!   over six decades of τ its order-2 error estimate held it to h ≈ 0.01 t, 300 steps where
+//!   K = 6 takes a few dozen.
+
+use hmem_physics::{MagnetTerm, Membrane, Stretch};
+
+use super::{Adaptive, Stage};
+use crate::dense::{Lu, orthonormal_span};
+use crate::error::SolverError;
+use crate::history::HistoryStats;
+use crate::radial::{Nodes, nodal_to_local, rate_to_nodal};
+
+/// The number of sequences K, and so the order of T_KK. Each step costs K(K − 1)/2 + 1
+/// equilibria; 6 is the best of 4 … 7 for 20 branches at tolerances 1e-6 … 1e-10 (fewer
+/// steps pay for the longer ones, and every step also costs the observation of its state).
+pub(super) const SEQUENCES: usize = 6;
+
+/// The local error estimate T_KK − T_K,K−1 is O(h^K): the controller's exponent is 1/K.
+pub(super) const ERROR_ORDER: f64 = SEQUENCES as f64;
+
+/// Aitken–Neville extrapolation of the sequences' results `t[j]` (n_j = j + 1 sub-steps) in
+/// place: afterwards `t[K−1]` is T_KK; returns T_K,K−1 as well (for the error estimate).
+fn extrapolate_sequences(t: &mut [Vec<f64>]) -> Vec<f64> {
+    let k = t.len();
+    let mut below = t[k - 1].clone();
+    // Column by column: T_{j,c+1} = T_{j,c} + (T_{j,c} − T_{j−1,c}) / (n_j / n_{j−c} − 1).
+    for c in 1..k {
+        if c == k - 1 {
+            below.clone_from(&t[k - 1]);
+        }
+        for j in (c..k).rev() {
+            let ratio = (j + 1) as f64 / (j + 1 - c) as f64 - 1.0;
+            let (lo, hi) = t.split_at_mut(j);
+            let prev = &lo[j - 1];
+            hi[0]
+                .iter_mut()
+                .zip(prev)
+                .for_each(|(a, b)| *a += (*a - b) / ratio);
+        }
+    }
+    below
+}
+
+/// Hairer's stiffness test on the accepted Dormand–Prince steps.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct StiffnessTest {
+    stiff: usize,
+    calm: usize,
+}
+
+impl StiffnessTest {
+    /// |hλ| beyond which the pair is held by its stability. Its stability interval on the
+    /// negative real axis ends near 3.3, and the estimate of stability-limited steps
+    /// settles at 3.2–3.3 (Hairer's DOPRI5 tests 3.25, which such steps can straddle for
+    /// hundreds of steps); accuracy-limited steps of the reference scenes stay below 1.
+    const EDGE: f64 = 2.5;
+    const STIFF_STEPS: usize = 15;
+    const CALM_STEPS: usize = 6;
+
+    /// Takes the |hλ| estimate of an accepted step; true once the scene is stiff.
+    pub fn stiff_after(&mut self, h_lambda: f64) -> bool {
+        if h_lambda > Self::EDGE {
+            self.calm = 0;
+            self.stiff += 1;
+        } else {
+            self.calm += 1;
+            if self.calm >= Self::CALM_STEPS {
+                self.stiff = 0;
+            }
+        }
+        self.stiff >= Self::STIFF_STEPS
+    }
+}
+
+/// J̃ ≈ ∂ξ̇/∂ξ at one state: D (one w × w block per node) plus E Σ_p r_p v_pᵀ, with E the
+/// w × 3 blocks of ∂ξ̇/∂(λ1, λ2, φ) at each node, r_p the response of the stretches at every
+/// node to probe p, and v_p its unit direction among the w internal variables of one node.
+pub(super) struct LinearModel {
+    width: usize,
+    nodes: usize,
+    /// D: row-major w × w blocks, node after node.
+    local: Vec<f64>,
+    /// E: row-major w × 3 blocks, node after node.
+    by_stretch: Vec<f64>,
+    /// r_p: (∂λ1, ∂λ2, ∂φ) at each node, node after node.
+    response: Vec<Vec<f64>>,
+    /// (node, v_p).
+    v: Vec<(usize, Vec<f64>)>,
+    /// The pole stretch of the state the responses were probed at.
+    pub pole_stretch: f64,
+}
+
+/// (I − h J̃) factorised for one step size h.
+pub(super) struct Factored<'m> {
+    model: &'m LinearModel,
+    h: f64,
+    blocks: Vec<Lu>,
+    /// A⁻¹ E r_p, A = I − h D.
+    z: Vec<Vec<f64>>,
+    capacitance: Option<Lu>,
+}
+
+impl LinearModel {
+    /// E r at node `j`, into `out` (length w).
+    #[cfg(test)]
+    fn stretch_rate(&self, j: usize, r: &[f64], out: &mut [f64]) {
+        let w = self.width;
+        for (row, o) in out.iter_mut().enumerate() {
+            let e = &self.by_stretch[(j * w + row) * 3..(j * w + row) * 3 + 3];
+            *o = e[0] * r[3 * j] + e[1] * r[3 * j + 1] + e[2] * r[3 * j + 2];
+        }
+    }
+
+    /// J̃ x.
+    #[cfg(test)]
+    pub fn apply(&self, x: &[f64]) -> Vec<f64> {
+        let w = self.width;
+        let mut out = vec![0.0; x.len()];
+        for j in 0..self.nodes {
+            let block = &self.local[j * w * w..(j + 1) * w * w];
+            for r in 0..w {
+                out[j * w + r] = (0..w).map(|c| block[r * w + c] * x[j * w + c]).sum();
+            }
+        }
+        let mut er = vec![0.0; w];
+        for (r, (node, v)) in self.response.iter().zip(&self.v) {
+            let s: f64 = v
+                .iter()
+                .zip(&x[node * w..(node + 1) * w])
+                .map(|(a, b)| a * b)
+                .sum();
+            for j in 0..self.nodes {
+                self.stretch_rate(j, r, &mut er);
+                for (o, e) in out[j * w..(j + 1) * w].iter_mut().zip(&er) {
+                    *o += s * e;
+                }
+            }
+        }
+        out
+    }
+
+    /// Factorises I − h J̃; `None` if it is singular.
+    pub fn factor(&self, h: f64) -> Option<Factored<'_>> {
+        let w = self.width;
+        let mut blocks = Vec::with_capacity(self.nodes);
+        // A⁻¹ E at each node (w × 3, column-major): three solves per node, whatever the
+        // number of probes.
+        let mut ae = vec![0.0; self.nodes * w * 3];
+        for j in 0..self.nodes {
+            let block = &self.local[j * w * w..(j + 1) * w * w];
+            let a: Vec<f64> = (0..w * w)
+                .map(|i| f64::from(u8::from(i / w == i % w)) - h * block[i])
+                .collect();
+            let lu = Lu::new(a, w)?;
+            for c in 0..3 {
+                let col = &mut ae[(j * 3 + c) * w..(j * 3 + c + 1) * w];
+                for (row, x) in col.iter_mut().enumerate() {
+                    *x = self.by_stretch[(j * w + row) * 3 + c];
+                }
+                lu.solve(col);
+            }
+            blocks.push(lu);
+        }
+        let z: Vec<Vec<f64>> = self
+            .response
+            .iter()
+            .map(|r| {
+                let mut x = vec![0.0; self.nodes * w];
+                for j in 0..self.nodes {
+                    for c in 0..3 {
+                        let f = r[3 * j + c];
+                        if f != 0.0 {
+                            let col = &ae[(j * 3 + c) * w..(j * 3 + c + 1) * w];
+                            x[j * w..(j + 1) * w]
+                                .iter_mut()
+                                .zip(col)
+                                .for_each(|(a, b)| *a += f * b);
+                        }
+                    }
+                }
+                x
+            })
+            .collect();
+        let p = self.v.len();
+        let capacitance = if p == 0 {
+            None
+        } else {
+            let mut c = vec![0.0; p * p];
+            for (r, (node, v)) in self.v.iter().enumerate() {
+                for (q, zq) in z.iter().enumerate() {
+                    let d: f64 = v
+                        .iter()
+                        .zip(&zq[node * w..(node + 1) * w])
+                        .map(|(a, b)| a * b)
+                        .sum();
+                    c[r * p + q] = f64::from(u8::from(r == q)) - h * d;
+                }
+            }
+            Some(Lu::new(c, p)?)
+        };
+        Some(Factored {
+            model: self,
+            h,
+            blocks,
+            z,
+            capacitance,
+        })
+    }
+}
+
+impl Factored<'_> {
+    /// Solves (I − h J̃) x = b in place (Woodbury: A⁻¹b + h Z C⁻¹ Vᵀ A⁻¹ b with
+    /// C = I − h Vᵀ Z, Z = A⁻¹ E R).
+    pub fn solve(&self, b: &mut [f64]) {
+        let w = self.model.width;
+        for (j, lu) in self.blocks.iter().enumerate() {
+            lu.solve(&mut b[j * w..(j + 1) * w]);
+        }
+        let Some(cap) = &self.capacitance else {
+            return;
+        };
+        let mut s: Vec<f64> = self
+            .model
+            .v
+            .iter()
+            .map(|(node, v)| {
+                v.iter()
+                    .zip(&b[node * w..(node + 1) * w])
+                    .map(|(a, c)| a * c)
+                    .sum()
+            })
+            .collect();
+        cap.solve(&mut s);
+        for (zq, sq) in self.z.iter().zip(&s) {
+            let f = self.h * sq;
+            b.iter_mut().zip(zq).for_each(|(x, z)| *x += f * z);
+        }
+    }
+}
+
+/// The rates at one node from its nodal values (as the stage computes them).
+fn node_rate<M: MagnetTerm>(m: &Membrane<M>, st: &Stretch, y: &[f64], radius: f64) -> Vec<f64> {
+    let per_branch = Membrane::<M>::per_branch();
+    let mut local = vec![0.0; y.len()];
+    nodal_to_local(y, radius, per_branch, &mut local);
+    let mut out = vec![0.0; y.len()];
+    m.internal_rate(st, &local, &mut out);
+    rate_to_nodal(&mut out, radius, per_branch);
+    out
+}
+
+/// The forces (W_λ1, W_λ2, W_φ) at one node.
+fn node_forces<M: MagnetTerm>(m: &Membrane<M>, st: &Stretch, y: &[f64], radius: f64) -> [f64; 3] {
+    let mut local = vec![0.0; y.len()];
+    nodal_to_local(y, radius, Membrane::<M>::per_branch(), &mut local);
+    let e = m.energy(st, &local);
+    [e.d1, e.d2, e.dphi]
+}
+
+/// The stretch with component `c` (λ1, λ2, φ) moved by `d`.
+fn moved(st: &Stretch, c: usize, d: f64) -> Stretch {
+    let mut s = *st;
+    match c {
+        0 => s.l1 += d,
+        1 => s.l2 += d,
+        _ => s.phi += d,
+    }
+    s
+}
+
+/// The central-difference step for a value of size `x`.
+fn step_for(x: f64) -> f64 {
+    1e-6 * x.abs().max(1.0)
+}
+
+impl<M: MagnetTerm> Adaptive<'_, M> {
+    /// The local derivatives at every node of (t, ξ), whose equilibrium is `stage`: D and E
+    /// of [`LinearModel`] (by central differences of the rate law at fixed stretch and at
+    /// fixed ξ) and the rows of ∂(W_λ1, W_λ2, W_φ)/∂ξ, which say where to probe.
+    #[allow(clippy::type_complexity)]
+    fn local_derivatives(
+        &self,
+        t: f64,
+        nodes: &Nodes,
+        xi: &[f64],
+        stage: &Stage,
+    ) -> (Vec<f64>, Vec<f64>, Vec<Vec<Vec<f64>>>) {
+        let w = self.problem.width();
+        let nn = nodes.len();
+        let m = self.problem.membrane(t);
+        let mut local = vec![0.0; nn * w * w];
+        // E_j: ∂ξ̇/∂(λ1, λ2, φ) at node j, w × 3 row-major.
+        let mut by_stretch = vec![0.0; nn * w * 3];
+        let mut force_rows: Vec<Vec<Vec<f64>>> = Vec::with_capacity(nn);
+        for j in 0..nn {
+            let (st, r) = (&stage.stretch[j], nodes.radius[j]);
+            let y = &xi[j * w..(j + 1) * w];
+            let mut rows = vec![vec![0.0; w]; 3];
+            for c in 0..w {
+                let h = step_for(y[c]);
+                let (mut a, mut b) = (y.to_vec(), y.to_vec());
+                a[c] += h;
+                b[c] -= h;
+                let (ra, rb) = (node_rate(&m, st, &a, r), node_rate(&m, st, &b, r));
+                for row in 0..w {
+                    local[j * w * w + row * w + c] = (ra[row] - rb[row]) / (2.0 * h);
+                }
+                let (fa, fb) = (node_forces(&m, st, &a, r), node_forces(&m, st, &b, r));
+                for (f, row) in rows.iter_mut().enumerate() {
+                    row[c] = (fa[f] - fb[f]) / (2.0 * h);
+                }
+            }
+            for c in 0..3 {
+                let x = [st.l1, st.l2, st.phi][c];
+                let h = step_for(x);
+                let ra = node_rate(&m, &moved(st, c, h), y, r);
+                let rb = node_rate(&m, &moved(st, c, -h), y, r);
+                for row in 0..w {
+                    by_stretch[(j * w + row) * 3 + c] = (ra[row] - rb[row]) / (2.0 * h);
+                }
+            }
+            force_rows.push(rows);
+        }
+        (local, by_stretch, force_rows)
+    }
+
+    /// Renews the local part (D, E) of `model` at (t, ξ), keeping its probed responses: the
+    /// stiffness of a relaxed branch is local and follows the state from step to step,
+    /// while the equilibrium's response changes slowly (and costs an equilibrium per probe).
+    pub(super) fn refresh_local(
+        &self,
+        model: &mut LinearModel,
+        t: f64,
+        nodes: &Nodes,
+        xi: &[f64],
+        stage: &Stage,
+    ) {
+        let (local, by_stretch, _) = self.local_derivatives(t, nodes, xi, stage);
+        (model.local, model.by_stretch) = (local, by_stretch);
+    }
+
+    /// The linear model J̃ at (t, ξ), whose equilibrium is `stage`. Costs one equilibrium
+    /// per probe (at most three per node); a probe that finds no equilibrium (the fold is
+    /// near) leaves the model with its local part only.
+    pub(super) fn linear_model(
+        &self,
+        t: f64,
+        nodes: &Nodes,
+        xi: &[f64],
+        stage: &Stage,
+        stats: &mut HistoryStats,
+    ) -> LinearModel {
+        let w = self.problem.width();
+        let nn = nodes.len();
+        let (local, by_stretch, force_rows) = self.local_derivatives(t, nodes, xi, stage);
+        let mut model = LinearModel {
+            width: w,
+            nodes: nn,
+            local,
+            by_stretch,
+            response: Vec::new(),
+            v: Vec::new(),
+            pole_stretch: stage.pole_stretch,
+        };
+        // The equilibrium's response: probes from the same starting point as the base.
+        let hint = Some(stage.pole_stretch);
+        let Ok(base) = self.stage(t, nodes, xi, hint, stats) else {
+            return model;
+        };
+        let eps = (super::EQUILIBRIUM_TOL * self.tol).sqrt().max(1e-7);
+        for (j, rows) in force_rows.iter().enumerate() {
+            for dir in orthonormal_span(rows, 1e-8) {
+                let mut y = xi.to_vec();
+                for (c, d) in dir.iter().enumerate() {
+                    y[j * w + c] += eps * d;
+                }
+                let Ok(probe) = self.stage(t, nodes, &y, hint, stats) else {
+                    model.response.clear();
+                    model.v.clear();
+                    return model;
+                };
+                let response = probe
+                    .stretch
+                    .iter()
+                    .zip(&base.stretch)
+                    .flat_map(|(a, b)| {
+                        [
+                            (a.l1 - b.l1) / eps,
+                            (a.l2 - b.l2) / eps,
+                            (a.phi - b.phi) / eps,
+                        ]
+                    })
+                    .collect();
+                model.response.push(response);
+                model.v.push((j, dir));
+            }
+        }
+        model
+    }
+
+    /// One extrapolation step of size `h` from (t, ξ) with the linear model `model`: the new
+    /// ξ (T_KK), its error estimate relative to the tolerance, and the stage at the new point.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn extrapolation_step(
+        &self,
+        t: f64,
+        h: f64,
+        nodes: &Nodes,
+        xi: &[f64],
+        first: &Stage,
+        model: &LinearModel,
+        stats: &mut HistoryStats,
+    ) -> Result<(Vec<f64>, f64, Stage), SolverError> {
+        let singular = || SolverError::NoConvergence {
+            what: "the stiff creep step (I - h J singular)",
+            evaluations: 0,
+        };
+        // λ0 at the times solved so far in this step, to start each stage's Newton.
+        let mut known: Vec<(f64, f64)> = vec![(0.0, first.pole_stretch)];
+        let mut results: Vec<Vec<f64>> = Vec::with_capacity(SEQUENCES);
+        for j in 1..=SEQUENCES {
+            let hj = h / j as f64;
+            let factored = model.factor(hj).ok_or_else(singular)?;
+            let mut y = xi.to_vec();
+            for i in 0..j {
+                let rate = if i == 0 {
+                    first.rate.clone()
+                } else {
+                    let c = i as f64 * hj;
+                    let hint = Some(nearest_extrapolation(&known, c));
+                    let st = self.stage(t + c, nodes, &y, hint, stats)?;
+                    known.push((c, st.pole_stretch));
+                    st.rate
+                };
+                let mut dy: Vec<f64> = rate.iter().map(|r| hj * r).collect();
+                factored.solve(&mut dy);
+                if dy.iter().any(|x| !x.is_finite()) {
+                    return Err(singular());
+                }
+                y.iter_mut().zip(&dy).for_each(|(a, b)| *a += b);
+            }
+            results.push(y);
+        }
+        let below = extrapolate_sequences(&mut results);
+        let ynew = results.pop().ok_or_else(singular)?;
+        let mut err: f64 = 0.0;
+        for i in 0..xi.len() {
+            let sc = self.tol * (1.0 + xi[i].abs().max(ynew[i].abs()));
+            err = err.max(((ynew[i] - below[i]) / sc).abs());
+        }
+        let hint = Some(nearest_extrapolation(&known, h));
+        let st = self.stage(t + h, nodes, &ynew, hint, stats)?;
+        Ok((ynew, err, st))
+    }
+}
+
+/// The value at `x` of the polynomial through the (up to) three points of `points` nearest
+/// to `x` with distinct abscissae (a start for Newton: the sequences visit the times of a
+/// step in no monotone order).
+fn nearest_extrapolation(points: &[(f64, f64)], x: f64) -> f64 {
+    let mut near: Vec<(f64, f64)> = Vec::with_capacity(3);
+    let mut sorted = points.to_vec();
+    sorted.sort_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
+    for p in sorted {
+        if near.len() == 3 {
+            break;
+        }
+        if near.iter().all(|q| q.0 != p.0) {
+            near.push(p);
+        }
+    }
+    super::extrapolate(&near, x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::creep::Integrator;
+    use crate::history::{History, HistorySpec};
+    use crate::internal::unrelaxed_at;
+    use crate::method::Method;
+    use crate::program::Program;
+    use crate::shooting::uniform_grid;
+    use crate::stepper::HistoryProblem;
+    use hmem_physics::{Material, MaxwellBranch, NoField, Wrinkling};
+
+    fn material(tau: f64) -> Material {
+        Material::with_branches(vec![MaxwellBranch {
+            fraction: 0.5,
+            relaxation_time: tau,
+        }])
+        .unwrap()
+    }
+
+    fn spec(p: f64, end: f64) -> HistorySpec {
+        HistorySpec {
+            end,
+            outputs: vec![],
+            pressure: Program::constant(p),
+            coupling: None,
+            method: Method::Adaptive,
+        }
+    }
+
+    fn problem<'a>(m: &'a Material, sp: &'a HistorySpec) -> HistoryProblem<'a, NoField> {
+        HistoryProblem {
+            prestretch: 1.0,
+            material: m,
+            magnet: NoField,
+            wrinkling: Wrinkling::Flagged,
+            spec: sp,
+        }
+    }
+
+    fn history_with(integrator: Integrator, tau: f64, p: f64, end: f64, tol: f64) -> History {
+        let (m, sp, grid) = (material(tau), spec(p, end), uniform_grid(21));
+        Adaptive::new(problem(&m, &sp), tol, &grid)
+            .with_integrator(integrator)
+            .run(&mut |_| {})
+            .unwrap()
+    }
+
+    /// The pole stretch after `n` fixed extrapolation steps to `end` from the unrelaxed
+    /// membrane, with the linear model of t = 0 throughout (a W-method needs no other).
+    fn fixed_steps(tau: f64, p: f64, end: f64, n: usize) -> f64 {
+        let tol = 1e-12;
+        let (m, sp, grid) = (material(tau), spec(p, end), uniform_grid(2));
+        let method = Adaptive::new(problem(&m, &sp), tol, &grid);
+        let mut stats = HistoryStats::default();
+        let nodes = Nodes::new(12);
+        let mut xi = unrelaxed_at(&method.problem.membrane(0.0), nodes.len());
+        let mut stage = method.stage(0.0, &nodes, &xi, None, &mut stats).unwrap();
+        let model = method.linear_model(0.0, &nodes, &xi, &stage, &mut stats);
+        let h = end / n as f64;
+        for i in 0..n {
+            let t = i as f64 * h;
+            let (y, _, st) = method
+                .extrapolation_step(t, h, &nodes, &xi, &stage, &model, &mut stats)
+                .unwrap();
+            (xi, stage) = (y, st);
+        }
+        stage.pole_stretch
+    }
+
+    /// The stiff method in a creep history converges with its order K under step
+    /// refinement (the membrane, not a model problem): the orders measured from successive
+    /// pairs of step counts rise toward K (the error at 8 steps, 7e-12, is still above the
+    /// 1e-13 of the equilibria, which bounds how far the refinement can be followed).
+    #[test]
+    fn membrane_history_converges_with_the_order_of_the_extrapolation() {
+        let reference = fixed_steps(1.0, 0.6, 2.0, 24);
+        let steps = [2, 3, 4, 6, 8];
+        let errors: Vec<f64> = steps
+            .iter()
+            .map(|&n| (fixed_steps(1.0, 0.6, 2.0, n) - reference).abs())
+            .collect();
+        let orders: Vec<f64> = (1..steps.len())
+            .map(|i| {
+                (errors[i - 1] / errors[i]).ln() / (steps[i] as f64 / steps[i - 1] as f64).ln()
+            })
+            .collect();
+        assert!(
+            orders.windows(2).all(|w| w[1] > w[0]),
+            "{orders:?} {errors:?}"
+        );
+        let last = orders[orders.len() - 1];
+        assert!(
+            (last - SEQUENCES as f64).abs() < 0.5,
+            "{orders:?} {errors:?}"
+        );
+    }
+
+    /// On a moderately stiff scene (τ = 0.05 to t = 3, stiff for the explicit pair from
+    /// t ≈ 1) the stiff method, the explicit pair and the automatic choice agree to the
+    /// tolerance; the automatic choice switches, and takes fewer steps than the explicit
+    /// pair.
+    #[test]
+    fn stiff_and_explicit_methods_agree_on_a_moderately_stiff_scene() {
+        let tol = 1e-9;
+        let run = |i| history_with(i, 0.01, 0.6, 3.0, tol);
+        let (explicit, implicit, automatic) = (
+            run(Integrator::Explicit),
+            run(Integrator::Implicit),
+            run(Integrator::Automatic),
+        );
+        let last = |h: &History| h.final_point().unwrap().clone();
+        let e = last(&explicit);
+        for other in [&implicit, &automatic] {
+            let o = last(other);
+            assert_eq!(o.time, 3.0);
+            for (a, b) in [
+                (o.pole_height, e.pole_height),
+                (o.pole_stretch, e.pole_stretch),
+                (o.volume, e.volume),
+            ] {
+                assert!((a - b).abs() < 10.0 * tol * b.abs(), "{a} vs {b}");
+            }
+        }
+        assert_eq!(explicit.stats.implicit_steps, 0);
+        assert!(automatic.stats.implicit_steps > 0, "{:?}", automatic.stats);
+        assert!(
+            automatic.stats.steps < explicit.stats.steps,
+            "{:?} vs {:?}",
+            automatic.stats,
+            explicit.stats
+        );
+    }
+
+    /// One extrapolation step for y' = f(t, y) (scalar) with the approximation `j` of ∂f/∂y:
+    /// (T_KK, T_K,K−1).
+    fn step(f: &dyn Fn(f64, f64) -> f64, j: f64, t: f64, y: f64, h: f64) -> (f64, f64) {
+        let mut results: Vec<Vec<f64>> = (1..=SEQUENCES)
+            .map(|n| {
+                let hn = h / n as f64;
+                let mut v = y;
+                for i in 0..n {
+                    v += hn * f(t + i as f64 * hn, v) / (1.0 - hn * j);
+                }
+                vec![v]
+            })
+            .collect();
+        let below = extrapolate_sequences(&mut results);
+        (results[SEQUENCES - 1][0], below[0])
+    }
+
+    fn global_error(
+        f: &dyn Fn(f64, f64) -> f64,
+        j: &dyn Fn(f64, f64) -> f64,
+        exact: f64,
+        n: usize,
+    ) -> f64 {
+        let (mut t, mut y) = (0.0, 1.0);
+        let h = 2.0 / n as f64;
+        for _ in 0..n {
+            y = step(f, j(t, y), t, y, h).0;
+            t += h;
+        }
+        (y - exact).abs()
+    }
+
+    /// Order K (at least) for a non-autonomous, non-linear problem, with the exact Jacobian
+    /// and with a wrong one (a W-method keeps its order with any matrix).
+    #[test]
+    fn extrapolation_converges_with_order_k_for_any_jacobian() {
+        // y' = −y² + cos t, y(0) = 1, to t = 2; the reference with many short steps.
+        let f = |t: f64, y: f64| -y * y + t.cos();
+        let exact_jacobian = |_: f64, y: f64| -2.0 * y;
+        let wrong_jacobian = |_: f64, y: f64| -0.3 * y + 0.7;
+        let exact = {
+            let (mut t, mut y) = (0.0, 1.0);
+            let n = 400;
+            for _ in 0..n {
+                y = step(&f, exact_jacobian(t, y), t, y, 2.0 / n as f64).0;
+                t += 2.0 / n as f64;
+            }
+            y
+        };
+        for j in [&exact_jacobian as &dyn Fn(f64, f64) -> f64, &wrong_jacobian] {
+            let (e1, e2) = (
+                global_error(&f, j, exact, 32),
+                global_error(&f, j, exact, 64),
+            );
+            let order = (e1 / e2).log2();
+            assert!(
+                order > SEQUENCES as f64 - 0.3,
+                "order {order} ({e1:e}, {e2:e})"
+            );
+        }
+    }
+
+    /// Stable on the whole negative real axis, and R(∞) = 0: the stability function R(z)
+    /// (one step of y' = λy with the exact Jacobian, z = hλ) stays within the unit disc and
+    /// decays like 1/z (the one-sub-step sequence, the only one that does not decay
+    /// faster, has weight ±1 in T_KK).
+    #[test]
+    fn extrapolation_damps_stiff_components() {
+        let r = |z: f64| {
+            let g = move |_: f64, y: f64| z * y;
+            step(&g, z, 0.0, 1.0, 1.0).0
+        };
+        for e in 0..=40 {
+            let z = -(10f64.powf(-2.0 + 0.35 * e as f64));
+            assert!(r(z).abs() <= 1.0, "R({z}) = {}", r(z));
+        }
+        let ratio = r(-1e12) / r(-1e6);
+        assert!((ratio - 1e-6).abs() < 1e-9, "R(-1e12)/R(-1e6) = {ratio}");
+    }
+
+    /// The Woodbury solve equals the dense solve of (I − h J̃) x = b.
+    #[test]
+    fn low_rank_solve_matches_the_dense_matrix() {
+        let (w, nn) = (3, 4);
+        let n = w * nn;
+        let local: Vec<f64> = (0..nn * w * w)
+            .map(|i| ((i * 7 % 11) as f64 - 5.0) * 0.3)
+            .collect();
+        let by_stretch: Vec<f64> = (0..nn * w * 3).map(|i| (i as f64 * 0.61).cos()).collect();
+        let response: Vec<Vec<f64>> = (0..3)
+            .map(|p| {
+                (0..3 * nn)
+                    .map(|i| ((i + 3 * p) as f64 * 0.37).sin())
+                    .collect()
+            })
+            .collect();
+        let v = vec![
+            (0, vec![1.0, 0.0, 0.0]),
+            (2, vec![0.6, 0.8, 0.0]),
+            (3, vec![0.0, 0.0, 1.0]),
+        ];
+        let model = LinearModel {
+            width: w,
+            nodes: nn,
+            local,
+            by_stretch,
+            response,
+            v,
+            pole_stretch: 1.0,
+        };
+        let hg = 0.7;
+        // Dense I − hg J̃, column by column from apply().
+        let mut dense = vec![0.0; n * n];
+        for c in 0..n {
+            let mut e = vec![0.0; n];
+            e[c] = 1.0;
+            let col = model.apply(&e);
+            for r in 0..n {
+                dense[r * n + c] = f64::from(u8::from(r == c)) - hg * col[r];
+            }
+        }
+        let b: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+        let mut x = b.clone();
+        model.factor(hg).unwrap().solve(&mut x);
+        let mut y = b.clone();
+        Lu::new(dense, n).unwrap().solve(&mut y);
+        for (a, c) in x.iter().zip(&y) {
+            assert!((a - c).abs() < 1e-12, "{x:?} vs {y:?}");
+        }
+    }
+}
