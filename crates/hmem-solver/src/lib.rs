@@ -21,6 +21,7 @@
 
 mod collocation;
 mod creep;
+mod dense;
 mod error;
 pub mod history;
 mod internal;
