@@ -437,8 +437,10 @@ fn creep_at_p_1_loses_equilibrium_at_the_instability_time() {
         result["instability"]["fields"]["z"][0].as_f64().unwrap(),
         fold[0][2]
     );
+    // The history's rows end at the fold state, at t_c.
     let times = result["history"]["time"].as_array().unwrap();
-    assert!(times.last().unwrap().as_f64().unwrap() < tc);
+    assert_eq!(times.last().unwrap().as_f64().unwrap(), tc);
+    assert!(times[times.len() - 2].as_f64().unwrap() < tc);
 }
 
 #[test]
@@ -548,7 +550,7 @@ fn every_kind_of_bad_scene_exits_2_with_its_path_and_writes_nothing() {
         (
             r#"{"pressure": 0.6, "tolerance": 0}"#,
             "at `tolerance`",
-            "tolerance must be in (0, 0.1]",
+            "tolerance must be in [1e-14, 0.1]",
         ),
         (
             r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.6, "relaxation_time": 1}, {"fraction": 0.6, "relaxation_time": 1}]}}"#,
@@ -772,7 +774,7 @@ fn a_scene_on_standard_input() {
         ),
         (
             r#"{"pressure": 5}"#,
-            "<stdin>: pressure 5 is above the limit",
+            "<stdin>: pressure 5: pressure 5 is above the limit",
         ),
         (
             "[1, 2]",
@@ -894,7 +896,10 @@ fn a_history_that_leaves_the_tensile_domain_exits_2() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         // Already at t = 0 the shots either leave the tensile domain or miss the ring.
         assert!(
-            err.starts_with("error: stall.json: no tension equilibrium under pressure 0.8"),
+            err.starts_with(
+                "error: stall.json: pressure 0.8, zhao2019 coupling -0.8, normal fibre: no \
+                 tension equilibrium on the curve at pole stretch"
+            ),
             "{err}"
         );
         assert!(err.contains("leave the tensile domain"), "{err}");

@@ -81,6 +81,7 @@ impl Scene {
         };
         let history = match &self.time {
             Some(time) => {
+                rules::history_tolerance(tolerance).map_err(|e| at_path(e, None))?;
                 let (end, outputs, method) = check_time(time)?;
                 if matches!(method, Method::Paper { .. }) {
                     rules::paper_wrinkling(wrinkling).map_err(|e| at_path(e, None))?;
@@ -151,20 +152,9 @@ fn loading(path: &str, load: &Loading, has_time: bool) -> Result<Program, IoErro
         .map_err(|e| at_path(e, Some((path, true))))
 }
 
-/// A number quoted in a message: rounded to 12 significant digits and written plain where
-/// that is short (0 and 1e-4 ≤ |x| < 1e12), in exponent form otherwise (`1e308`, not 309
-/// digits; `2.5e-7`).
+/// A number quoted in a message ([`hmem_solver::Number`]: `1e308`, not 309 digits).
 pub(crate) fn number(x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
-    let a = rounded.abs();
-    if a == 0.0 || (1e-4..1e12).contains(&a) {
-        format!("{rounded}")
-    } else {
-        format!("{rounded:e}")
-    }
+    hmem_solver::number(x)
 }
 
 /// JSON has no NaN or infinity, but a number too large for f64 may still arrive as one.

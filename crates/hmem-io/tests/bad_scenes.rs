@@ -145,17 +145,38 @@ fn non_positive_tolerance() {
     assert_error(
         r#"{"pressure": 0.6, "tolerance": 0}"#,
         "tolerance",
-        "tolerance must be in (0, 0.1], got 0",
+        "tolerance must be in [1e-14, 0.1], got 0",
     );
     assert_error(
         r#"{"pressure": 0.6, "tolerance": -1e-8}"#,
         "tolerance",
-        "tolerance must be in (0, 0.1], got -0.00000001",
+        "tolerance must be in [1e-14, 0.1], got -1e-8",
     );
     assert_error(
         r#"{"pressure": 0.6, "tolerance": 0.5}"#,
         "tolerance",
-        "tolerance must be in (0, 0.1], got 0.5",
+        "tolerance must be in [1e-14, 0.1], got 0.5",
+    );
+}
+
+#[test]
+fn tolerances_too_tight_to_reach() {
+    assert_error(
+        r#"{"pressure": 0.6, "tolerance": 1e-16}"#,
+        "tolerance",
+        "tolerance must be in [1e-14, 0.1], got 1e-16",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "tolerance": 1e-300}"#,
+        "tolerance",
+        "got 1e-300",
+    );
+    assert_error(
+        r#"{"pressure": 0.6, "tolerance": 1e-13,
+            "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": 1}]},
+            "time": {"end": 1}}"#,
+        "tolerance",
+        "a creep history needs a tolerance of at least 1e-12, got 1e-13",
     );
 }
 

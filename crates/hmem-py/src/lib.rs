@@ -76,7 +76,7 @@ fn io_error(py: Python<'_>, e: IoError) -> PyErr {
 
 /// `AboveLimitPressure` (with `.pressure`, `.limit_pressure`) or `SolverError`.
 fn solver_error(py: Python<'_>, e: SolveError) -> PyErr {
-    match e {
+    match *e.root() {
         SolveError::AboveLimitPressure {
             pressure,
             limit_pressure,
@@ -91,10 +91,8 @@ fn solver_error(py: Python<'_>, e: SolveError) -> PyErr {
                 Err(e) => e,
             }
         }
-        other if other.kind() == ErrorKind::InvalidInput => {
-            PyValueError::new_err(other.to_string())
-        }
-        other => SolverError::new_err(other.to_string()),
+        _ if e.kind() == ErrorKind::InvalidInput => PyValueError::new_err(e.to_string()),
+        _ => SolverError::new_err(e.to_string()),
     }
 }
 

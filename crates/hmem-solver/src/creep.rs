@@ -32,6 +32,7 @@ use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
 use crate::internal::{InternalState, unrelaxed_at};
 use crate::meridian::Meridian;
+use crate::number::Number;
 use crate::radial::{NodalField, Nodes, nodal_to_local, rate_to_nodal};
 use crate::rk::{A, C, E};
 use crate::shooting::Shooting;
@@ -71,6 +72,8 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     /// the current one.
     last_fold: Cell<Option<LimitPoint>>,
     integrator: Integrator,
+    /// The t = 0 state and limit point the history starts from, if solved already.
+    initial: Option<(&'a Equilibrium, &'a LimitPoint)>,
 }
 
 /// One stage: the equilibrium under given ξ, its stretches and its creep rate at the nodes.
@@ -98,6 +101,11 @@ pub(crate) enum Integrator {
 /// Tolerance of the equilibria inside the time stepper relative to the history's own.
 const EQUILIBRIUM_TOL: f64 = 0.1;
 
+/// Attempts in a row that may fail (no equilibrium within them, or a fold across them)
+/// before the history is reported stalled: approaching a fold takes a few halvings and the
+/// location of t_c, a stalled history halves without end.
+const MAX_FAILURES: usize = 60;
+
 /// Accepted steps after which the stiff method renews its linear model: a W-method keeps
 /// its order with an old one, but its damping of the stiff part wants one near the state.
 const MODEL_STEPS: usize = 20;
@@ -117,7 +125,33 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             fold_jacobian: Cell::default(),
             last_fold: Cell::default(),
             integrator: Integrator::Automatic,
+            initial: None,
         }
+    }
+
+    /// The same method starting from a t = 0 state and limit point solved already (the
+    /// scene's t = 0 solve), which its first row then repeats.
+    pub(crate) fn with_initial(
+        mut self,
+        initial: Option<(&'a Equilibrium, &'a LimitPoint)>,
+    ) -> Self {
+        self.initial = initial;
+        self
+    }
+
+    /// The least dissipation rate over the recorded fields of `eq` at time `t` (ξ from the
+    /// fields themselves).
+    fn least_dissipation(&self, t: f64, eq: &Equilibrium) -> f64 {
+        let m = self.problem.membrane(t);
+        let f = &eq.fields;
+        let mut xi = vec![0.0; f.xi.len()];
+        (0..f.radius.len())
+            .map(|j| {
+                xi.iter_mut().zip(&f.xi).for_each(|(x, c)| *x = c[j]);
+                let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
+                m.dissipation_rate(&st, &xi)
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// The same method with another integrator (tests).
@@ -418,6 +452,8 @@ pub(crate) struct AdaptiveRun<'s, 'a, M: MagnetTerm> {
     control: StepController,
     watch: FoldWatch,
     stepper: Stepper,
+    /// Attempts in a row that failed for another reason than their error.
+    failures: usize,
     stats: HistoryStats,
 }
 
@@ -434,15 +470,24 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
         let first = match method.stage(0.0, &nodes0, &xi0, None, &mut stats) {
             Err(SolverError::AboveLimitPressure { .. }) => {
                 let (state, _) = method.fold(0.0, &nodes0, &xi0, None, None)?;
+                let d = method.least_dissipation(0.0, &state);
                 let instability = Box::new(Instability {
                     time: 0.0,
                     state: Some(state),
                 });
-                return Ok(Start::Unstable(instability, stats));
+                return Ok(Start::Unstable(instability, stats, Some(d)));
             }
             other => other?,
         };
-        let (eq, limit, _) = method.observe(0.0, &nodes0, &xi0, first.pole_stretch, None)?;
+        // The t = 0 state: the scene's own t = 0 solve where it is given (one state, one
+        // value in the summary, fields.csv and the first row), else the history's.
+        let (eq, limit, min_dissipation) = match method.initial {
+            Some((eq, limit)) => {
+                method.last_fold.set(Some(*limit));
+                (eq.clone(), *limit, method.least_dissipation(0.0, eq))
+            }
+            None => method.observe(0.0, &nodes0, &xi0, first.pole_stretch, None)?,
+        };
         let nodes = if w == 0 {
             nodes0
         } else {
@@ -467,10 +512,11 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             stage,
             eq,
             limit,
-            min_dissipation: 0.0,
+            min_dissipation,
             control,
             watch: FoldWatch::new(method.tol),
             stepper,
+            failures: 0,
             stats,
         }))
     }
@@ -507,6 +553,13 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
 
     fn stats(&self) -> HistoryStats {
         self.stats
+    }
+
+    /// The fold state at t_c ends the rows, its limit pressure its own pressure.
+    fn fold_row(&self, instability: &Instability) -> Option<(Option<f64>, Option<f64>)> {
+        let state = instability.state.as_ref()?;
+        let d = self.method.least_dissipation(instability.time, state);
+        Some((Some(state.pressure), Some(d)))
     }
 }
 
@@ -545,7 +598,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             Err(e) if fold_within(&e) => {
                 // A stage found no equilibrium: the fold lies within this step.
                 self.watch.no_equilibrium_within(t, attempt.size);
-                return Ok(self.reject_halved(attempt));
+                return self.reject_halved(attempt, e);
             }
             Err(e) => return Err(e),
         };
@@ -566,8 +619,9 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             t + attempt.size
         };
         let observed = method.observe(tn, &self.nodes, &xi, stage.pole_stretch, Some(&self.limit));
-        let Ok((eq, limit, d)) = observed else {
-            return Ok(self.reject_halved(attempt));
+        let (eq, limit, d) = match observed {
+            Ok(o) => o,
+            Err(e) => return self.reject_halved(attempt, e),
         };
         let before = self.limit.pressure - method.problem.pressure(t);
         let pressure = method.problem.pressure(tn);
@@ -576,8 +630,13 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             .watch
             .folded(t, attempt.size, tn, before, after, pressure)
         {
-            return Ok(self.reject_halved(attempt));
+            let folded = SolverError::AboveLimitPressure {
+                pressure,
+                limit_pressure: limit.pressure,
+            };
+            return self.reject_halved(attempt, folded);
         }
+        self.failures = 0;
         self.stats.steps += 1;
         self.control.accept(attempt, err);
         (self.t, self.xi, self.stage) = (tn, xi, stage);
@@ -640,11 +699,44 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         }
     }
 
-    /// Rejects an attempt that failed for another reason than its error: the next one is
-    /// half as long.
-    fn reject_halved(&mut self, attempt: Attempt) -> StepOutcome {
+    /// Rejects an attempt that failed for another reason than its error (`cause`): the next
+    /// one is half as long. A history whose attempts keep failing has stalled: it ends with
+    /// the cause once the step is below [`Self::min_step`] (halving further only crawls
+    /// towards a state with no equilibrium) or after [`MAX_FAILURES`] failures in a row.
+    fn reject_halved(
+        &mut self,
+        attempt: Attempt,
+        cause: SolverError,
+    ) -> Result<StepOutcome, SolverError> {
         self.stats.rejected += 1;
+        self.failures += 1;
+        if attempt.size < self.min_step() || self.failures >= MAX_FAILURES {
+            return Err(SolverError::HistoryStalled {
+                time: self.t,
+                reason: format!(
+                    "no equilibrium found within {} of it after {} attempts in a row (the \
+                     last: {cause})",
+                    Number(attempt.size),
+                    self.failures
+                ),
+            });
+        }
         self.control.halve(attempt);
-        StepOutcome::Rejected
+        Ok(StepOutcome::Rejected)
+    }
+
+    /// The shortest step worth attempting at the current time: 1/1000 of the distance at
+    /// which the fold watch locates t_c (tol^(2/3) relative to t, or to the shortest
+    /// relaxation time up to 1 near t = 0), so that an approach to a fold is never cut short.
+    fn min_step(&self) -> f64 {
+        let tau = self
+            .method
+            .problem
+            .material
+            .branches()
+            .iter()
+            .map(|b| b.relaxation_time)
+            .fold(1.0, f64::min);
+        1e-3 * self.method.tol.powf(2.0 / 3.0) * self.t.max(tau)
     }
 }

@@ -202,8 +202,8 @@ impl History {
             .collect()
     }
 
-    /// The last accepted step (before t_c, or at `end`); the fold state itself is
-    /// [`Instability::state`].
+    /// The last state recorded: the state at `end`, or where equilibrium was lost (the fold
+    /// state at t_c for the `adaptive` method, the last accepted step for the paper's).
     pub fn final_point(&self) -> Option<&HistoryPoint> {
         self.points.last()
     }

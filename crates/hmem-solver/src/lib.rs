@@ -28,6 +28,7 @@ mod internal;
 mod inversion;
 mod meridian;
 mod method;
+mod number;
 mod paper;
 mod problem;
 mod program;
@@ -51,10 +52,11 @@ pub use hmem_physics::{Magnet, Wrinkling};
 pub use internal::{InternalState, Unrelaxed};
 pub use meridian::{Meridian, RimState};
 pub use method::Method;
+pub use number::{Number, number};
 pub use problem::{
     Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, curve_until, equilibrium,
-    equilibrium_collocated, equilibrium_paper, history, history_until, limit_point, solve,
-    solve_with_limit,
+    equilibrium_collocated, equilibrium_paper, history, history_from, history_until, limit_point,
+    solve, solve_with_limit,
 };
 pub use program::Program;
 pub use rk::Stats;

@@ -272,7 +272,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for PaperRun<'s, 'a, M> {
                 time: 0.0,
                 state: None,
             });
-            return Ok(Start::Unstable(instability, stats));
+            return Ok(Start::Unstable(instability, stats, None));
         };
         stats.equilibria += 1;
         let steps = (problem.spec.end / method.time_step).round().max(1.0) as usize;

@@ -7,7 +7,7 @@
 use std::ops::ControlFlow;
 
 use hmem_physics::{
-    Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
+    Fibre, Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
 };
 
 use crate::collocation::{Collocation, CollocationStats, Discretisation};
@@ -17,6 +17,7 @@ use crate::history::{History, HistorySpec};
 use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
 use crate::method::Method;
+use crate::number::Number;
 use crate::paper::PaperProcedure;
 use crate::program::Program;
 use crate::rk::Stats;
@@ -116,6 +117,7 @@ trait TypedSolver {
         &self,
         problem: &Problem,
         spec: &HistorySpec,
+        initial: Option<&Report>,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<History, SolverError>;
 }
@@ -246,6 +248,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         &self,
         problem: &Problem,
         spec: &HistorySpec,
+        initial: Option<&Report>,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<History, SolverError> {
         if let Method::Paper {
@@ -268,20 +271,25 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             problem.tolerance,
             &grid,
         )
+        .with_initial(initial.map(|r| (&r.equilibrium, &r.limit)))
         .run(progress)
     }
 }
 
 /// Solves the problem at t = 0 (ξ ≡ 1), with its limit point and an error estimate.
 pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
-    typed(problem).solve(problem)
+    typed(problem)
+        .solve(problem)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 /// The equilibrium and the limit point of its branch, as [`solve`] finds them, without the
 /// second resolution of the error estimate (fields on `problem.output_points` points, none
 /// if 0).
 pub fn solve_with_limit(problem: &Problem) -> Result<(Equilibrium, LimitPoint), SolverError> {
-    typed(problem).solve_with_limit(problem)
+    typed(problem)
+        .solve_with_limit(problem)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 /// The output grid of `n` points; empty for 0 (scalars only).
@@ -293,7 +301,9 @@ fn output_grid(n: usize) -> Vec<f64> {
 /// (unless the Newton solve fails and needs its bracket) and no error estimate. What a sweep
 /// needs; [`solve`] gives the full report. `hint` is a pole stretch to start Newton from.
 pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
-    typed(problem).equilibrium(problem, hint)
+    typed(problem)
+        .equilibrium(problem, hint)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 /// The load-controlled equilibrium by collocation alone, whatever `problem.solver` says, with
@@ -347,7 +357,9 @@ fn collocated_with<M: MagnetTerm>(
 
 /// The limit point of the problem's equilibrium curve alone (its control is ignored).
 pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
-    typed(problem).limit_point(problem)
+    typed(problem)
+        .limit_point(problem)
+        .map_err(|e| e.for_state(|| format!("the limit point of the curve{}", problem.setting())))
 }
 
 /// Runs `f` with the shooting solver of `problem` at t = 0 (ξ ≡ 1) at tolerance `tol`.
@@ -421,7 +433,9 @@ pub fn equilibrium_paper(
     radial_steps: usize,
     hint: Option<f64>,
 ) -> Result<Equilibrium, SolverError> {
-    typed(problem).paper_equilibrium(problem, radial_steps, hint)
+    typed(problem)
+        .paper_equilibrium(problem, radial_steps, hint)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 fn equilibrium_with<M: MagnetTerm>(
@@ -451,7 +465,9 @@ pub fn curve_until(
     progress: &mut dyn FnMut(usize) -> ControlFlow<()>,
 ) -> Result<Curve, SolverError> {
     rules::curve(n, overshoot)?;
-    typed(problem).curve(problem, n, overshoot, progress)
+    typed(problem)
+        .curve(problem, n, overshoot, progress)
+        .map_err(|e| e.for_state(|| format!("the equilibrium curve{}", problem.setting())))
 }
 
 fn solve_at<M: MagnetTerm>(
@@ -562,6 +578,72 @@ pub fn history_until(
     spec: &HistorySpec,
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<History, SolverError> {
+    history_from(problem, spec, None, progress)
+}
+
+/// [`history`] from the t = 0 solve `initial` of the same problem ([`solve`]), if done
+/// already: the `adaptive` method then records that state as its first row (the paper's
+/// records its own).
+pub fn history_from(
+    problem: &Problem,
+    spec: &HistorySpec,
+    initial: Option<&Report>,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<History, SolverError> {
     spec.check()?;
-    typed(problem).history(problem, spec, progress)
+    rules::history_tolerance(problem.tolerance)?;
+    typed(problem)
+        .history(problem, spec, initial, progress)
+        .map_err(|e| e.for_state(|| format!("the creep history{}", problem.setting())))
+}
+
+impl Problem {
+    /// The state asked for, as an error names it: `pressure 0.6, zhao2019 coupling 2`.
+    pub fn state(&self) -> String {
+        let control = match self.control {
+            Control::Pressure(p) => format!("pressure {}", Number(p)),
+            Control::PoleStretch(l) => format!("pole stretch {}", Number(l)),
+        };
+        let mut parts = vec![control];
+        if self.prestretch != 1.0 {
+            parts.push(format!("pre-stretch {}", Number(self.prestretch)));
+        }
+        if let Some(m) = &self.magnet {
+            parts.push(format!(
+                "{} coupling {}",
+                m.model.name(),
+                Number(m.coupling)
+            ));
+            if m.fibre == Fibre::Normal {
+                parts.push("normal fibre".into());
+            }
+        }
+        if self.wrinkling == Wrinkling::Relaxed {
+            parts.push("relaxed wrinkling".into());
+        }
+        parts.join(", ")
+    }
+
+    /// What the problem is besides its control and coupling, for the errors of a curve or
+    /// a history: ` (pre-stretch 1.1, zhao2019, normal fibre)`, or nothing.
+    fn setting(&self) -> String {
+        let mut parts = Vec::new();
+        if self.prestretch != 1.0 {
+            parts.push(format!("pre-stretch {}", Number(self.prestretch)));
+        }
+        if let Some(m) = &self.magnet {
+            parts.push(m.model.name().to_string());
+            if m.fibre == Fibre::Normal {
+                parts.push("normal fibre".into());
+            }
+        }
+        if self.wrinkling == Wrinkling::Relaxed {
+            parts.push("relaxed wrinkling".into());
+        }
+        if parts.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", parts.join(", "))
+        }
+    }
 }

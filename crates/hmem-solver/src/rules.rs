@@ -5,10 +5,21 @@
 use hmem_physics::Wrinkling;
 
 use crate::error::SolverError;
+use crate::number::Number;
 use crate::program::Program;
 
 /// Largest tolerance accepted: looser solves are not worth the name.
 pub const MAX_TOLERANCE: f64 = 0.1;
+
+/// Smallest tolerance accepted: an equilibrium reaches 1e-14 (its error estimate ≈ 1e-14 at
+/// k = 1, P = 0.8); at 1e-15 and below the shots, integrated 20× tighter still, are held by
+/// the double precision of the state and no longer reach the tolerance asked.
+pub const MIN_TOLERANCE: f64 = 1e-14;
+
+/// Smallest tolerance of a creep history: its equilibria are solved 10× tighter than the
+/// history and its cost grows about fourfold per decade below it (k = 1, P = 0.8 to t = 5:
+/// 4 s at 1e-12, 19 s at 1e-13, 55 s at 1e-14; at 1e-16 the stages found no equilibrium).
+pub const MIN_HISTORY_TOLERANCE: f64 = 1e-12;
 
 /// Largest output grid accepted: enough for any plot, small enough never to exhaust memory.
 pub const MAX_OUTPUT_POINTS: usize = 100_000;
@@ -72,7 +83,7 @@ pub fn prestretch(k: f64) -> Result<f64, SolverError> {
     } else {
         Err(invalid(
             Input::Prestretch,
-            format!("pre-stretch must be at least 1, got {k}"),
+            format!("pre-stretch must be at least 1, got {}", Number(k)),
         ))
     }
 }
@@ -84,7 +95,11 @@ pub fn pole_stretch(l0: f64, k: f64) -> Result<f64, SolverError> {
     } else {
         Err(invalid(
             Input::PoleStretch,
-            format!("pole stretch must exceed the pre-stretch {k}, got {l0}"),
+            format!(
+                "pole stretch must exceed the pre-stretch {}, got {}",
+                Number(k),
+                Number(l0)
+            ),
         ))
     }
 }
@@ -96,19 +111,41 @@ pub fn pressure(p: f64) -> Result<f64, SolverError> {
     } else {
         Err(invalid(
             Input::Pressure,
-            format!("pressure must be finite, got {p}"),
+            format!("pressure must be finite, got {}", Number(p)),
         ))
     }
 }
 
-/// The tolerance, in (0, [`MAX_TOLERANCE`]].
+/// The tolerance, in [[`MIN_TOLERANCE`], [`MAX_TOLERANCE`]].
 pub fn tolerance(tol: f64) -> Result<f64, SolverError> {
-    if tol > 0.0 && tol <= MAX_TOLERANCE {
+    if (MIN_TOLERANCE..=MAX_TOLERANCE).contains(&tol) {
         Ok(tol)
     } else {
         Err(invalid(
             Input::Tolerance,
-            format!("tolerance must be in (0, {MAX_TOLERANCE}], got {tol}"),
+            format!(
+                "tolerance must be in [{MIN_TOLERANCE:e}, {MAX_TOLERANCE}], got {} (below \
+                 {MIN_TOLERANCE:e} double precision cannot reach it)",
+                Number(tol)
+            ),
+        ))
+    }
+}
+
+/// The tolerance of a creep history, at least [`MIN_HISTORY_TOLERANCE`].
+pub fn history_tolerance(tol: f64) -> Result<f64, SolverError> {
+    tolerance(tol)?;
+    if tol >= MIN_HISTORY_TOLERANCE {
+        Ok(tol)
+    } else {
+        Err(invalid(
+            Input::Tolerance,
+            format!(
+                "a creep history needs a tolerance of at least {MIN_HISTORY_TOLERANCE:e}, got \
+                 {} (its equilibria are solved 10x tighter, and below it the cost grows about \
+                 fourfold per decade)",
+                Number(tol)
+            ),
         ))
     }
 }
@@ -141,7 +178,7 @@ pub fn program_points(points: &[(f64, f64)]) -> Result<(), SolverError> {
                         index,
                         part: Some(part),
                     },
-                    format!("must be a finite number, got {x}"),
+                    format!("must be a finite number, got {}", Number(x)),
                 ));
             }
         }
@@ -149,9 +186,10 @@ pub fn program_points(points: &[(f64, f64)]) -> Result<(), SolverError> {
             return Err(invalid(
                 Input::ProgramPoint { index, part: None },
                 format!(
-                    "the times of a loading program must increase: t = {t} does not follow \
+                    "the times of a loading program must increase: t = {} does not follow \
                      t = {}",
-                    points[index - 1].0
+                    Number(t),
+                    Number(points[index - 1].0)
                 ),
             ));
         }
@@ -182,7 +220,7 @@ pub fn end_time(end: f64) -> Result<f64, SolverError> {
     } else {
         Err(invalid(
             Input::End,
-            format!("end time must be positive, got {end}"),
+            format!("end time must be positive, got {}", Number(end)),
         ))
     }
 }
@@ -204,8 +242,9 @@ pub fn output_times(outputs: &[f64], end: f64) -> Result<(), SolverError> {
         Some(i) => Err(invalid(
             Input::OutputTime(i),
             format!(
-                "output time must be in [0, {end}] (the end time), got {}",
-                outputs[i]
+                "output time must be in [0, {}] (the end time), got {}",
+                Number(end),
+                Number(outputs[i])
             ),
         )),
     }
@@ -245,15 +284,16 @@ pub fn paper_steps(time_step: f64, radial_steps: usize, end: f64) -> Result<(), 
     if !(time_step > 0.0 && time_step.is_finite()) {
         return Err(invalid(
             Input::TimeStep,
-            format!("time step must be positive, got {time_step}"),
+            format!("time step must be positive, got {}", Number(time_step)),
         ));
     }
     if end / time_step > MAX_TIME_STEPS {
         return Err(invalid(
             Input::TimeStep,
             format!(
-                "time step {time_step} gives more than {MAX_TIME_STEPS:e} steps to the end \
-                 time {end}"
+                "time step {} gives more than {MAX_TIME_STEPS:e} steps to the end time {}",
+                Number(time_step),
+                Number(end)
             ),
         ));
     }
@@ -288,7 +328,10 @@ pub fn curve(points: usize, overshoot: f64) -> Result<(), SolverError> {
     if !(overshoot > 0.0 && overshoot.is_finite()) {
         return Err(invalid(
             Input::Overshoot,
-            format!("overshoot must be a positive number, got {overshoot}"),
+            format!(
+                "overshoot must be a positive number, got {}",
+                Number(overshoot)
+            ),
         ));
     }
     Ok(())

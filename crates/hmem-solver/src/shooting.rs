@@ -172,7 +172,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             .ok_or(SolverError::Shot {
                 pole_stretch: l0,
                 pressure: p,
-                at_radius: f64::NAN,
+                at_radius: None,
             })?;
         Ok((p, slope))
     }
@@ -455,7 +455,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         let rim = self.shot(l0, p).ok_or(SolverError::Shot {
             pole_stretch: l0,
             pressure: p,
-            at_radius: f64::NAN,
+            at_radius: None,
         })?;
         Ok(LimitPoint {
             pressure: p,
@@ -664,7 +664,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             .map_err(|f| SolverError::Shot {
                 pole_stretch: l0,
                 pressure: p,
-                at_radius: f.at_radius,
+                at_radius: Some(f.at_radius),
             })?;
         self.stats.set(st);
         Ok(Equilibrium {

@@ -18,6 +18,7 @@ use std::ops::ControlFlow;
 
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability, membrane_at};
+use crate::number::Number;
 use crate::solution::Equilibrium;
 
 /// What a history solves, whatever the method: the ring's pre-stretch, the material and
@@ -61,8 +62,10 @@ pub(crate) struct HistoryState<'s> {
 pub(crate) enum Start<S> {
     /// In equilibrium at t = 0 ([`HistoryMethod::state`]) and ready to step.
     Ready(S),
-    /// No equilibrium at t = 0: the history is this instability alone, after this work.
-    Unstable(Box<Instability>, HistoryStats),
+    /// No equilibrium at t = 0: the history is this instability alone, after this work;
+    /// its state (the fold, for a method that reports one) ends the history's rows, with the
+    /// least dissipation rate there where the method computes it.
+    Unstable(Box<Instability>, HistoryStats, Option<f64>),
 }
 
 /// Why [`HistoryMethod::step`] returned.
@@ -111,6 +114,14 @@ pub(crate) trait HistoryMethod: Sized {
 
     /// The work done so far.
     fn stats(&self) -> HistoryStats;
+
+    /// For a method that reports the state where equilibrium is lost as a state of its own
+    /// (the fold at t_c), the limit pressure and least dissipation rate it records with it as
+    /// the history's last row; `None` for a method whose instability state is already its
+    /// last accepted one.
+    fn fold_row(&self, _instability: &Instability) -> Option<(Option<f64>, Option<f64>)> {
+        None
+    }
 }
 
 /// Runs a method from t = 0 to the end of the scene or to the loss of equilibrium: calls
@@ -122,9 +133,13 @@ pub(crate) fn drive<S: HistoryMethod>(
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<History, SolverError> {
     let mut history = History::new();
-    let mut method = match S::start(settings)? {
+    let start = S::start(settings);
+    let mut method = match start.map_err(|e| e.for_state(|| "at t = 0".into()))? {
         Start::Ready(method) => method,
-        Start::Unstable(instability, stats) => {
+        Start::Unstable(instability, stats, dissipation) => {
+            if let (Some(state), Some(_)) = (&instability.state, dissipation) {
+                history.record(0.0, state, Some(state.pressure), dissipation, false);
+            }
             history.instability = Some(*instability);
             history.stats = stats;
             return Ok(history);
@@ -138,7 +153,9 @@ pub(crate) fn drive<S: HistoryMethod>(
                 time: method.time(),
             });
         }
-        match method.step(stops.next_stop())? {
+        let t = method.time();
+        let taken = method.step(stops.next_stop());
+        match taken.map_err(|e| e.for_state(|| state_at(method.spec(), t)))? {
             StepOutcome::Accepted => record(&mut history, &method, &stops),
             StepOutcome::ReachedStop => {
                 record(&mut history, &method, &stops);
@@ -146,6 +163,11 @@ pub(crate) fn drive<S: HistoryMethod>(
             }
             StepOutcome::Rejected => {}
             StepOutcome::Lost(instability) => {
+                if let (Some(state), Some((limit, d))) =
+                    (&instability.state, method.fold_row(&instability))
+                {
+                    history.record(instability.time, state, limit, d, false);
+                }
                 history.instability = Some(*instability);
                 break;
             }
@@ -153,6 +175,21 @@ pub(crate) fn drive<S: HistoryMethod>(
     }
     history.stats = method.stats();
     Ok(history)
+}
+
+/// The loading of a history at time `t`, as an error quotes it: `at t = 3.2 (pressure 0.8,
+/// coupling -1.4)`.
+pub(crate) fn state_at(spec: &HistorySpec, t: f64) -> String {
+    let coupling = spec
+        .coupling
+        .as_ref()
+        .map(|c| format!(", coupling {}", Number(c.value(t))))
+        .unwrap_or_default();
+    format!(
+        "at t = {} (pressure {}{coupling})",
+        Number(t),
+        Number(spec.pressure.value(t))
+    )
 }
 
 /// Records the method's last accepted state.

@@ -10,7 +10,8 @@
 use std::ops::ControlFlow;
 
 use crate::error::SolverError;
-use crate::history::{History, HistorySpec};
+use crate::history::{History, HistorySpec, Instability};
+use crate::method::Method;
 use crate::problem::{Control, Problem, Report};
 use crate::solution::{Equilibrium, LimitPoint};
 
@@ -72,19 +73,32 @@ impl Job {
             return crate::solve(&self.problem).map(Outcome::Equilibrium);
         };
         debug_assert!(matches!(self.problem.control, Control::Pressure(_)));
-        let (initial, initial_limit) = match crate::solve(&self.problem) {
-            Ok(report) => {
-                let limit = report.limit;
-                (Some(report), limit)
-            }
-            // No equilibrium at t = 0: the history reports the instability at t = 0; the
-            // summary still gives the limit point.
-            Err(SolverError::AboveLimitPressure { .. }) => {
-                (None, crate::limit_point(&self.problem)?)
-            }
+        let initial = match crate::solve(&self.problem) {
+            Ok(report) => Some(report),
+            // No equilibrium at t = 0: the history reports the instability at t = 0.
+            Err(e) if matches!(e.root(), SolverError::AboveLimitPressure { .. }) => None,
             Err(e) => return Err(e),
         };
-        let history = crate::history_until(&self.problem, spec, progress)?;
+        let history = crate::history_from(&self.problem, spec, initial.as_ref(), progress)?;
+        // The summary's limit point: the t = 0 solve's, or without an equilibrium at t = 0
+        // the fold state the history ended at (the same point, so that it has one value),
+        // solved for alone when the method reports no fold state.
+        let initial_limit = match (&initial, &history.instability) {
+            (Some(report), _) => report.limit,
+            (
+                None,
+                Some(Instability {
+                    time: 0.0,
+                    state: Some(fold),
+                }),
+            ) if spec.method == Method::Adaptive => LimitPoint {
+                pressure: fold.pressure,
+                pole_stretch: fold.pole_stretch,
+                pole_height: fold.pole_height,
+                volume: fold.volume,
+            },
+            (None, _) => crate::limit_point(&self.problem)?,
+        };
         Ok(Outcome::History(HistoryOutcome {
             spec: spec.clone(),
             initial,
@@ -316,15 +330,20 @@ impl Job {
             })
         };
         match solved {
-            Err(SolverError::AboveLimitPressure { .. }) if self.history.is_some() => Ok(Initial {
-                equilibrium: None,
-                limit: if needs.limit_point || needs.error_estimate {
-                    Some(crate::limit_point(&self.problem)?)
-                } else {
-                    None
-                },
-                error_estimate: None,
-            }),
+            Err(e)
+                if self.history.is_some()
+                    && matches!(e.root(), SolverError::AboveLimitPressure { .. }) =>
+            {
+                Ok(Initial {
+                    equilibrium: None,
+                    limit: if needs.limit_point || needs.error_estimate {
+                        Some(crate::limit_point(&self.problem)?)
+                    } else {
+                        None
+                    },
+                    error_estimate: None,
+                })
+            }
             other => other,
         }
     }

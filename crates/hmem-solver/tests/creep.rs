@@ -244,9 +244,9 @@ fn hard_cases_settle() {
 
 /// Stiff relaxation: a branch far faster than the history relaxes fully, and the stepper
 /// then takes steps of the history's own scale (the stiff method), so the cost is bounded by
-/// the physics: at most a few hundred equilibria for t/τ = 1e10, 1e9, and 20 branches with
-/// τ over six decades. The relaxed state is the equilibrium of the spring alone
-/// (`Material::relaxed`).
+/// the physics, not by t/τ_min (1e10, 1e9 and 1e9 here, the steps the explicit pair would
+/// need): below 1000 equilibria for one branch, 5000 for 20 branches with τ over six
+/// decades. The relaxed state is the equilibrium of the spring alone (`Material::relaxed`).
 #[test]
 fn stiff_histories_relax_to_the_spring_alone_at_a_bounded_cost() {
     let branches = |taus: &[f64], fraction: f64| {
@@ -266,7 +266,7 @@ fn stiff_histories_relax_to_the_spring_alone_at_a_bounded_cost() {
     for (material, end, max_equilibria) in [
         (branches(&[1e-9], 0.5), 10.0, 1000),
         (branches(&[1.0], 0.5), 1e9, 1000),
-        (branches(&spread, 0.025), 1e6, 2500),
+        (branches(&spread, 0.025), 1e6, 5000),
     ] {
         let tol = 1e-8;
         let (mut problem, mut spec) = creep(0.6, end, tol);

@@ -138,7 +138,7 @@ fn displacement_control_inverts_load_control_through_the_limit_point() {
 fn pressure_above_the_limit_is_a_typed_error() {
     let err = solve(&hyper(1.0, 2.5, 1e-8)).unwrap_err();
     assert!(matches!(
-        err,
+        err.root(),
         hmem_solver::SolverError::AboveLimitPressure { .. }
     ));
     assert!(err.to_string().contains("limit pressure 1.879"), "{err}");
@@ -196,9 +196,10 @@ fn the_reported_limit_pressure_is_accepted_as_a_pressure() {
         );
         // Beyond the tolerance it is refused, with both values in the error.
         p.control = Control::Pressure(lim.pressure * (1.0 + 1e-4));
+        let refused = solve(&p).unwrap_err();
         assert!(matches!(
-            solve(&p),
-            Err(hmem_solver::SolverError::AboveLimitPressure { .. })
+            refused.root(),
+            hmem_solver::SolverError::AboveLimitPressure { .. }
         ));
     }
 }

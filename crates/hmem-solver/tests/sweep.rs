@@ -37,9 +37,11 @@ fn sweep_points_equal_full_solves_and_come_back_coupling_major() {
                     assert!((eq.pole_height - s.pole_height).abs() <= 1e-8);
                     assert!((eq.pole_stretch - s.pole_stretch).abs() <= 1e-8);
                 }
-                (Err(SolverError::AboveLimitPressure { .. }), Err(e)) => {
+                (Err(full), Err(e))
+                    if matches!(full.root(), SolverError::AboveLimitPressure { .. }) =>
+                {
                     assert!(
-                        matches!(e, SolverError::AboveLimitPressure { .. }),
+                        matches!(e.root(), SolverError::AboveLimitPressure { .. }),
                         "P = {p}, c = {c}: {e}"
                     );
                 }

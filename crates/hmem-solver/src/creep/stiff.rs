@@ -544,7 +544,7 @@ mod tests {
         let (m, sp, grid) = (material(tau), spec(p, end), uniform_grid(21));
         Adaptive::new(problem(&m, &sp), tol, &grid)
             .with_integrator(integrator)
-            .run(&mut |_| {})
+            .run(&mut |_| std::ops::ControlFlow::Continue(()))
             .unwrap()
     }
 
