@@ -156,6 +156,9 @@ fn run(command: Command) -> anyhow::Result<u8> {
             if let Some(warning) = wrinkle_warning(&job, &outcome) {
                 eprintln!("{warning}");
             }
+            if let Some(warning) = tolerance_warning(&job, &outcome) {
+                eprintln!("{warning}");
+            }
             if summary {
                 println!("{}", hmem_io::outcome_summary(&scene, &outcome));
                 return Ok(0);
@@ -390,6 +393,25 @@ fn wrinkle_warning(job: &Job, outcome: &Outcome) -> Option<String> {
          (it wrinkles); \"wrinkling\": \"relaxed\" in the scene solves it by tension-field \
          theory (docs/model.md §6)"
     ))
+}
+
+/// An error estimate above the tolerance says that the tolerance was not reached (as
+/// `within_tolerance: false` in the summary).
+fn tolerance_warning(job: &Job, outcome: &Outcome) -> Option<String> {
+    let report = match outcome {
+        Outcome::Equilibrium(report) => report,
+        Outcome::History(h) => h.initial.as_ref()?,
+    };
+    let tol = job.problem.tolerance;
+    (report.error_estimate > tol).then(|| {
+        format!(
+            "warning: the error estimate {} exceeds the tolerance {}: the results are not \
+             known to the tolerance asked (a looser tolerance, or a state less close to a flat \
+             membrane or to the precision of double numbers, reaches it)",
+            hmem_solver::Number(report.error_estimate),
+            hmem_solver::Number(tol)
+        )
+    })
 }
 
 fn describe(report: &Report) -> String {

@@ -964,7 +964,11 @@ fn flagged_compression_is_warned_about_and_relaxed_is_not() {
     std::fs::write(dir.path().join("relaxed.json"), scene.to_string()).unwrap();
     let o = hmem(&["run", "relaxed.json", "--out", "res"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("hoop stress is compressive"),
+        "{}",
+        stderr(&o)
+    );
     let csv = std::fs::read_to_string(dir.path().join("res/fields.csv")).unwrap();
     assert_eq!(
         csv.lines().next(),

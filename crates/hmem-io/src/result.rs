@@ -47,6 +47,9 @@ pub struct Summary {
     /// `flagged` or `relaxed` (docs/model.md §6).
     pub wrinkling: &'static str,
     pub error_estimate: Option<f64>,
+    /// Whether the error estimate is within the scene's tolerance (`null` without an
+    /// estimate): `false` says that the tolerance was not reached.
+    pub within_tolerance: Option<bool>,
     pub error_method: &'static str,
     pub stats: Option<SolveStats>,
     #[serde(flatten)]
@@ -129,6 +132,7 @@ impl Summary {
             slack: Some(report.slack.clone()),
             wrinkling: wrinkling_name(scene),
             error_estimate: Some(report.error_estimate),
+            within_tolerance: Some(report.error_estimate <= scene.tolerance),
             error_method: ERROR_METHOD,
             stats: Some(SolveStats {
                 accepted: report.stats.accepted,
@@ -161,6 +165,7 @@ impl Summary {
                     slack: None,
                     wrinkling: wrinkling_name(scene),
                     error_estimate: None,
+                    within_tolerance: None,
                     error_method: ERROR_METHOD,
                     stats: None,
                     history: None,

@@ -119,7 +119,7 @@ impl Scene {
             };
             convex(m.model, &values, spec, &material, history.is_some())?;
         }
-        Ok(Job {
+        let job = Job {
             problem: Problem {
                 prestretch,
                 control,
@@ -131,7 +131,13 @@ impl Scene {
                 solver,
             },
             history,
-        })
+        };
+        if let Some(spec) = &job.history {
+            let is_program = matches!(&self.pressure, Some(Loading::Program(_)));
+            hmem_solver::check_history(&job.problem, spec)
+                .map_err(|e| at_path(e, Some(("pressure", is_program))))?;
+        }
+        Ok(job)
     }
 }
 

@@ -181,6 +181,33 @@ fn tolerances_too_tight_to_reach() {
 }
 
 #[test]
+fn histories_too_close_to_the_flat_membrane_to_resolve() {
+    // The unit neo-Hookean at k = 1 without a field is slack when flat: its strains under
+    // P = 1e-9 are 1e-7, below what a creeping state can be resolved to.
+    let history = |pressure: &str| {
+        format!(
+            r#"{{"pressure": {pressure}, "time": {{"end": 1}},
+                "material": {{"maxwell": [{{"fraction": 0.5, "relaxation_time": 1}}]}}}}"#
+        )
+    };
+    assert_error(&history("1e-9"), "pressure", "got 1e-9");
+    assert_error(
+        &history("[[0, 0], [1, 1e-8]]"),
+        "pressure[1][1]",
+        "pressures of 0 or at least 1e-6",
+    );
+    // A ramp from 0 and a tensioned membrane are resolved.
+    for scene in [
+        history("[[0, 0], [1, 0.5]]"),
+        r#"{"prestretch": 1.1, "pressure": 1e-9, "time": {"end": 1},
+            "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": 1}]}}"#
+            .to_string(),
+    ] {
+        assert!(parse_scene(&scene).unwrap().to_job().is_ok(), "{scene}");
+    }
+}
+
+#[test]
 fn fractions_summing_to_more_than_one() {
     assert_error(
         r#"{"pressure": 0.6, "material": {"maxwell": [

@@ -164,7 +164,12 @@ fn invert_rotating<M: MagnetTerm>(
         let across = -a * sin + b * cos; // and along the normal
         let f1 = e.d1 - along;
         let f2 = e.dphi / l1 - across;
-        if f1.abs().max(f2.abs()) <= 1e-14 * scale {
+        // Where the terms of the balance across the tangent are tiny (a tiny pressure: they
+        // scale with B = −P r²/2R), it is held relative to them: a residual relative to the
+        // tension would leave φ at the tangent solution, as if the magnet had no torque.
+        let across_scale = (e.dphi / l1).abs() + (a * sin).abs() + (b * cos).abs();
+        let converged = f1.abs().max(f2.abs()) <= 1e-14 * scale;
+        if converged && (across_scale >= 1e-6 * scale || f2.abs() <= 1e-14 * across_scale) {
             return Some(Local {
                 l1,
                 l2,

@@ -37,6 +37,7 @@ mod rk;
 mod roots;
 pub mod rules;
 mod shooting;
+mod small_strain;
 mod solution;
 mod sphere;
 mod stepper;
@@ -54,9 +55,9 @@ pub use meridian::{Meridian, RimState};
 pub use method::Method;
 pub use number::{Number, number};
 pub use problem::{
-    Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, curve, curve_until, equilibrium,
-    equilibrium_collocated, equilibrium_paper, history, history_from, history_until, limit_point,
-    solve, solve_with_limit,
+    Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, check_history, curve, curve_until,
+    equilibrium, equilibrium_collocated, equilibrium_paper, history, history_from, history_until,
+    limit_point, solve, solve_with_limit,
 };
 pub use program::Program;
 pub use rk::Stats;

@@ -154,7 +154,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             let r = y[0];
             Some([l1 * loc.cos, loc.energy.d2 + p * r * dz, dz, r * r * dz])
         };
-        let tolerances = state_tolerances::<4>(tol);
+        let tolerances = state_tolerances::<4>(tol, pole_energy.d1, p, self.prestretch);
         // The observer needs its own inversion (the RHS closure holds the warm start).
         let observer_membrane = self.membrane;
         let mut xi_obs = vec![1.0; n];
@@ -262,7 +262,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
             }
             Some(out)
         };
-        let tolerances = state_tolerances::<N>(tol);
+        let tolerances = state_tolerances::<N>(tol, pole.d1, p, self.prestretch);
         let keep = |x: f64, y: &[f64; N]| {
             if let Some(raw) = raw.as_deref_mut() {
                 raw.push((x, *y));
@@ -287,7 +287,17 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
 /// The step-size control of a shot: on the state (r, Q, z, v) alone. Sensitivities, if
 /// the state carries them, are not controlled: they only steer Newton and locate the fold,
 /// where an error of O(tol) moves the limit pressure by O(tol²).
-fn state_tolerances<const N: usize>(tol: f64) -> Tolerances<impl Fn(f64) -> [f64; N]> {
+///
+/// The tolerances follow the size of the deformation ([`deformation_scales`]), so that a
+/// nearly flat membrane is integrated to the tolerance relative to its own strains and
+/// height, not to the pre-stretch.
+fn state_tolerances<const N: usize>(
+    tol: f64,
+    pole_tension: f64,
+    p: f64,
+    k: f64,
+) -> Tolerances<impl Fn(f64) -> [f64; N]> {
+    let (tol, height) = deformation_scales(tol, pole_tension, p, k);
     Tolerances {
         rtol: tol,
         atol: move |x: f64| {
@@ -295,12 +305,40 @@ fn state_tolerances<const N: usize>(tol: f64) -> Tolerances<impl Fn(f64) -> [f64
             a[..4].copy_from_slice(&[
                 tol * x,
                 tol * x,
-                QUADRATURE_ATOL * tol,
-                QUADRATURE_ATOL * tol,
+                QUADRATURE_ATOL * tol * height,
+                QUADRATURE_ATOL * tol * height,
             ]);
             a
         },
     }
+}
+
+/// Pole tension W_λ1(λ0, λ0) below which a shot's tolerance follows it: the strains and the
+/// tension of a nearly flat membrane are far below 1, and r = λ2 R and Q = R W_λ1 are then
+/// integrated relative to them rather than to R (above it, as always).
+pub(crate) const TENSION_SCALE: f64 = 0.1;
+
+/// The smallest tolerance a shot is integrated to: a few ulps of the state.
+const PRECISION_FLOOR: f64 = 1e-15;
+
+/// A shot's integration tolerance and the scale of its height for a pole tension T and
+/// pressure P: tol · min(1, T / [`TENSION_SCALE`]) (at least [`PRECISION_FLOOR`]), and
+/// min(1, P k³ / T), the height of a membrane of tension T over a ring of radius k
+/// (z ≈ P k³ / (4T) for a tensioned one, 1.5 P^(1/3) for a slack one), to which the
+/// absolute tolerance of z and v is scaled. Both are 1 for any membrane deformed by more
+/// than a few per cent.
+pub(crate) fn deformation_scales(tol: f64, pole_tension: f64, p: f64, k: f64) -> (f64, f64) {
+    if !(pole_tension > 0.0 && pole_tension.is_finite()) {
+        return (tol, 1.0);
+    }
+    let sigma = (pole_tension / TENSION_SCALE).min(1.0);
+    let tol = if sigma < 1.0 {
+        (tol * sigma).max(PRECISION_FLOOR)
+    } else {
+        tol
+    };
+    let height = (p.abs() * k * k * k / pole_tension).min(1.0);
+    (tol, if height > 0.0 { height } else { 1.0 })
 }
 
 /// The start of a shot with sensitivities at the pole series radius `rs`: the state

@@ -23,6 +23,7 @@ use crate::program::Program;
 use crate::rk::Stats;
 use crate::rules::{self, Input, MAX_TOLERANCE};
 use crate::shooting::{Shooting, uniform_grid};
+use crate::small_strain;
 use crate::solution::{Equilibrium, LimitPoint};
 use crate::stepper::HistoryProblem;
 
@@ -100,6 +101,7 @@ trait TypedSolver {
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
     fn collocated(&self, problem: &Problem)
     -> Result<(Equilibrium, CollocationStats), SolverError>;
+    fn slack_when_flat(&self, problem: &Problem) -> Result<bool, SolverError>;
     fn curve(
         &self,
         problem: &Problem,
@@ -182,6 +184,13 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         hint: Option<f64>,
     ) -> Result<Equilibrium, SolverError> {
         equilibrium_with(problem, &self.membrane(problem), hint)
+    }
+
+    fn slack_when_flat(&self, problem: &Problem) -> Result<bool, SolverError> {
+        let m = self.membrane(problem);
+        with_shooting(problem, &m, problem.tolerance, |s| {
+            Ok(small_strain::slack_when_flat(s))
+        })
     }
 
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError> {
@@ -406,6 +415,11 @@ fn load_controlled<M: MagnetTerm>(
 /// The equilibrium under `control` on `grid`: under load control the stable branch (its
 /// mirror image for P < 0), below `limit` if it is known; under displacement control any
 /// point of the curve.
+/// The pre-stretch of a shooting problem.
+fn problem_k<M: MagnetTerm>(s: &Shooting<'_, M, Unrelaxed>) -> f64 {
+    s.meridian.prestretch
+}
+
 fn controlled<M: MagnetTerm>(
     s: &Shooting<'_, M, Unrelaxed>,
     solver: Discretisation,
@@ -414,12 +428,25 @@ fn controlled<M: MagnetTerm>(
     hint: Option<f64>,
     grid: &[f64],
 ) -> Result<Equilibrium, SolverError> {
+    // A membrane slack when flat is extrapolated from states with strains of 1e-4 below
+    // them, where its stretches keep too few digits of its strains (`small_strain`).
+    let k = problem_k(s);
     match control {
         Control::Pressure(p) => {
-            let eq = load_controlled(s, solver, p.abs(), limit, hint, grid)?;
+            let eq = if p != 0.0
+                && p.abs() < small_strain::NODE_PRESSURE
+                && small_strain::slack_when_flat(s)
+            {
+                small_strain::under_pressure(s, p.abs(), limit, grid)?
+            } else {
+                load_controlled(s, solver, p.abs(), limit, hint, grid)?
+            };
             Ok(if p < 0.0 { eq.mirrored() } else { eq })
         }
         Control::PoleStretch(l0) => {
+            if l0 - k < small_strain::NODE_STRAIN && l0 > k && small_strain::slack_when_flat(s) {
+                return small_strain::at_pole_stretch(s, l0, grid);
+            }
             let p = s.pressure_at(l0, None)?;
             s.state(l0, p, grid)
         }
@@ -509,6 +536,11 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
     .filter(|e| e.is_finite())
     .fold(0.0, f64::max)
         * factor;
+    // Both solves share the precision of the stretches, which a second resolution cannot
+    // see: it bounds the estimate from below for a nearly flat membrane.
+    let error_estimate = error_estimate.max(with_shooting(problem, m, tol, |s| {
+        Ok(small_strain::precision(s, problem.control, eq.pole_stretch))
+    })?);
     Ok(Report {
         wrinkled: eq.fields.wrinkled(),
         slack: eq.fields.slack(),
@@ -581,6 +613,18 @@ pub fn history_until(
     history_from(problem, spec, None, progress)
 }
 
+/// Checks a history's rules against its problem: those of the spec itself
+/// ([`HistorySpec::check`]), the tolerance, and for a membrane slack when flat (k = 1
+/// without a field) pressures of 0 or at least [`rules::MIN_SLACK_HISTORY_PRESSURE`].
+pub fn check_history(problem: &Problem, spec: &HistorySpec) -> Result<(), SolverError> {
+    spec.check()?;
+    rules::history_tolerance(problem.tolerance)?;
+    if spec.method == Method::Adaptive && typed(problem).slack_when_flat(problem)? {
+        rules::slack_history_pressure(&spec.pressure)?;
+    }
+    Ok(())
+}
+
 /// [`history`] from the t = 0 solve `initial` of the same problem ([`solve`]), if done
 /// already: the `adaptive` method then records that state as its first row (the paper's
 /// records its own).
@@ -590,8 +634,7 @@ pub fn history_from(
     initial: Option<&Report>,
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<History, SolverError> {
-    spec.check()?;
-    rules::history_tolerance(problem.tolerance)?;
+    check_history(problem, spec)?;
     typed(problem)
         .history(problem, spec, initial, progress)
         .map_err(|e| e.for_state(|| format!("the creep history{}", problem.setting())))

@@ -213,6 +213,36 @@ pub fn history_pressure(pressure: &Program) -> Result<(), SolverError> {
     }
 }
 
+/// The smallest non-zero pressure of a creep history of a membrane slack when flat (the unit
+/// neo-Hookean at k = 1 without a field): its strains are then 1e-5 (0.110892 P^(2/3)),
+/// which its stretches, stored as 1 + ε, keep to 1e-8; below, its creeping states cannot be
+/// resolved (an equilibrium at t = 0 can, by the small-strain expansion; a history cannot).
+pub const MIN_SLACK_HISTORY_PRESSURE: f64 = 1e-6;
+
+/// The pressures of a creep history of a membrane slack when flat: 0 or at least
+/// [`MIN_SLACK_HISTORY_PRESSURE`] at every point of the program.
+pub fn slack_history_pressure(pressure: &Program) -> Result<(), SolverError> {
+    match pressure
+        .values()
+        .position(|p| p != 0.0 && p < MIN_SLACK_HISTORY_PRESSURE)
+    {
+        None => Ok(()),
+        Some(index) => Err(invalid(
+            Input::ProgramPoint {
+                index,
+                part: Some(1),
+            },
+            format!(
+                "a creep history of a membrane that is slack when flat (pre-stretch 1, no field) \
+                 needs pressures of 0 or at least {MIN_SLACK_HISTORY_PRESSURE:e}, got {}: below \
+                 it the strains (under 1e-5) are too small for its stretches to keep the digits \
+                 of their creep (the equilibrium at t = 0 alone is solved for any pressure)",
+                Number(pressure.values().nth(index).unwrap_or(0.0))
+            ),
+        )),
+    }
+}
+
 /// The end time of a history, positive and finite.
 pub fn end_time(end: f64) -> Result<f64, SolverError> {
     if end > 0.0 && end.is_finite() {

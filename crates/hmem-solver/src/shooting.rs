@@ -15,7 +15,7 @@ use std::cell::Cell;
 
 use crate::error::{ErrorKind, SolverError};
 use crate::internal::InternalState;
-use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState};
+use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState, TENSION_SCALE};
 use crate::rk::Stats;
 use crate::roots::brent_root;
 use crate::rules;
@@ -77,6 +77,30 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
 
     fn ftol(&self) -> f64 {
         0.01 * self.tol * self.k()
+    }
+
+    /// The share of a membrane with pole stretch `l0` in the tolerances of the rim miss and
+    /// of λ0: 1 for any membrane deformed by more than a few per cent, the pole tension over
+    /// [`crate::meridian::TENSION_SCALE`] for a nearly flat one, whose strains (and so the
+    /// miss and λ0 − k) are that much smaller; the shots are integrated to match
+    /// ([`crate::meridian::deformation_scales`]).
+    fn strain_scale(&self, l0: f64) -> f64 {
+        let t = self.pole_tension(l0);
+        if t > 0.0 && t < TENSION_SCALE {
+            (t / TENSION_SCALE).max(1e-13 / self.tol)
+        } else {
+            1.0
+        }
+    }
+
+    /// [`Self::ftol`] for a shot from pole stretch `l0` ([`Self::strain_scale`]).
+    fn ftol_at(&self, l0: f64) -> f64 {
+        let s = self.strain_scale(l0);
+        if s < 1.0 {
+            self.ftol() * s
+        } else {
+            self.ftol()
+        }
     }
 
     /// A shot with the sensitivities to both λ0 and P.
@@ -160,7 +184,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
                 break;
             }
             let step = -miss / sens.radius_dp;
-            if miss.abs() <= self.ftol() || self.newton_done(step, p) {
+            if miss.abs() <= self.ftol_at(l0) || self.newton_done(step, p) {
                 return Ok((p + step, sens.radius_dl0));
             }
             p = (p + step).clamp(0.25 * p, 4.0 * p);
@@ -224,7 +248,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             hi,
             fhi,
             xtol,
-            self.ftol(),
+            self.ftol_at(l0),
             MAX_SHOTS,
         )
         .map(|(p, _)| p)
@@ -535,7 +559,13 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             }
             let step = -miss / sens.radius_dl0;
             let next = l0 + step;
-            if miss.abs() <= self.ftol() || self.newton_done(step, l0) {
+            let scale = self.strain_scale(l0);
+            let done = if scale < 1.0 {
+                miss.abs() <= self.ftol() * scale || self.newton_done(step, l0 - k)
+            } else {
+                miss.abs() <= self.ftol() || self.newton_done(step, l0)
+            };
+            if done {
                 if !(next > k && next <= max) {
                     break;
                 }
@@ -618,14 +648,20 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         if fb == 0.0 {
             return Ok(b);
         }
+        // A nearly flat membrane's root lies within its strain of k: the tolerances follow.
+        let scale = self.strain_scale(sphere::pole_stretch(self.meridian.membrane, k, p));
         brent_root(
             |l0| self.miss(l0, p),
             a,
             fa,
             b,
             fb,
-            1e-3 * self.tol * b,
-            self.ftol(),
+            1e-3 * self.tol * if scale < 1.0 { b * scale } else { b },
+            if scale < 1.0 {
+                self.ftol() * scale
+            } else {
+                self.ftol()
+            },
             MAX_SHOTS,
         )
         .map(|(l0, _)| l0)

@@ -176,6 +176,17 @@ impl Fields {
             .collect()
     }
 
+    /// The hoop stress of the unrelaxed energy at every point (the indicator of the zones).
+    pub(crate) fn hoop_indicator(&self) -> &[f64] {
+        &self.hoop_indicator
+    }
+
+    /// The same fields with another hoop indicator (of a state extrapolated from others).
+    pub(crate) fn with_hoop_indicator(mut self, indicator: Vec<f64>) -> Self {
+        self.hoop_indicator = indicator;
+        self
+    }
+
     /// Mirrors the state through the plane of the ring (z → −z, φ → −φ): the solution for −P.
     pub(crate) fn mirrored(mut self) -> Self {
         self.z.iter_mut().for_each(|z| *z = -*z);

@@ -230,3 +230,206 @@ fn the_error_estimate_bounds_the_error_at_loose_tolerances() {
         );
     }
 }
+
+/// The small-strain (Föppl–Hencky) membrane the unit neo-Hookean at k = 1 tends to as
+/// P → 0: linear plane stress with E = 3, ν = 1/2 (the neo-Hookean's tangent at λ = 1),
+/// moderate rotations, clamped (u = 0) at the rim, solved independently of hmem by RK4
+/// shooting on the pole stress N0 at P = 1. With u the radial displacement and N the
+/// radial stress resultant: ε_r = N/C − ν u/r, u' = ε_r − w'²/2, w' = −P r/(2N),
+/// N_θ = C(1 − ν²) u/r + ν N, N' = (N_θ − N)/r, C = E/(1 − ν²).
+/// Returns (z0, λ0 − 1, V) at P = 1, the coefficients of P^(1/3), P^(2/3), P^(1/3).
+fn foppl_hencky() -> (f64, f64, f64) {
+    let (nu, c) = (0.5, 3.0 / 0.75);
+    let rhs = |r: f64, y: [f64; 4]| {
+        let [u, n, _, _] = y;
+        let eps_r = n / c - nu * u / r;
+        let wp = -r / (2.0 * n);
+        let n_theta = c * (1.0 - nu * nu) * u / r + nu * n;
+        [
+            eps_r - 0.5 * wp * wp,
+            (n_theta - n) / r,
+            -wp,
+            -std::f64::consts::PI * r * r * wp,
+        ]
+    };
+    let shoot = |n0: f64| {
+        let (r0, steps) = (1e-6, 8000);
+        let eps0 = n0 / (c * (1.0 + nu));
+        let mut y = [eps0 * r0, n0, 0.0, 0.0];
+        let h = (1.0 - r0) / steps as f64;
+        let mut r = r0;
+        let add = |y: [f64; 4], k: [f64; 4], f: f64| std::array::from_fn(|i| y[i] + f * k[i]);
+        for _ in 0..steps {
+            let k1 = rhs(r, y);
+            let k2 = rhs(r + 0.5 * h, add(y, k1, 0.5 * h));
+            let k3 = rhs(r + 0.5 * h, add(y, k2, 0.5 * h));
+            let k4 = rhs(r + h, add(y, k3, h));
+            y = std::array::from_fn(|i| {
+                y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+            r += h;
+        }
+        (y, eps0)
+    };
+    let (mut lo, mut hi) = (0.1, 2.0);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if shoot(mid).0[0] > 0.0 {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    let (y, eps0) = shoot(0.5 * (lo + hi));
+    (y[2], eps0, y[3])
+}
+
+/// Small pressures on the unit neo-Hookean at k = 1 (a membrane slack when flat): the pole
+/// height, volume and pole strain follow the small-strain membrane, z0 = 0.4125 P^(1/3)
+/// (the Föppl–Hencky coefficient at ν = 1/2, computed here), to the tolerance for every P
+/// down to 1e-300, under load and displacement control; the state is continuous where the
+/// solver changes from shooting to extrapolating (docs/model.md §4, "Small pressures"), and
+/// the error estimate bounds the error.
+#[test]
+fn small_pressures_follow_the_small_strain_membrane() {
+    let (z0, strain0, v0) = foppl_hencky();
+    assert!((z0 - 0.4125).abs() < 1e-4, "Föppl–Hencky z0 = {z0}");
+    let tol = 1e-8;
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    for e in [12.0, 13.0, 15.0, 20.0, 50.0, 100.0, 200.0, 300.0] {
+        let p = 10f64.powf(-e);
+        let r = solve(&hyper(1.0, p, tol)).unwrap();
+        let eq = &r.equilibrium;
+        let (ez, ev) = (
+            rel(eq.pole_height / p.cbrt(), z0),
+            rel(eq.volume / p.cbrt(), v0),
+        );
+        assert!(
+            ez < tol && ev < tol,
+            "P = {p:e}: height {ez:e}, volume {ev:e}"
+        );
+        // Where the next term of the expansion (0.072 P^(2/3) for the height) is below
+        // 1e-10, the difference from the leading order is the solver's error.
+        assert!(
+            p > 1e-15 || r.error_estimate >= ez.max(ev),
+            "P = {p:e}: estimate {}, errors {ez:e} {ev:e}",
+            r.error_estimate
+        );
+        assert!(r.error_estimate < tol);
+        // λ0 − 1 holds what 1 + ε keeps of it.
+        let strain = eq.pole_stretch - 1.0;
+        assert!(
+            (strain - strain0 * p.powf(2.0 / 3.0)).abs() < 1e-15,
+            "P = {p:e}"
+        );
+    }
+    // Displacement control just above the pre-stretch: P = (ε/ε0)^(3/2).
+    for eps in [1e-13, 1e-10, 1e-7] {
+        let mut problem = hyper(1.0, 0.0, tol);
+        problem.control = Control::PoleStretch(1.0 + eps);
+        let eq = solve(&problem).unwrap().equilibrium;
+        let want = ((eq.pole_stretch - 1.0) / strain0).powf(1.5);
+        assert!(
+            rel(eq.pressure, want) < 1e-6 + 1e-15 / eps,
+            "ε = {eps:e}: P = {}",
+            eq.pressure
+        );
+        assert!(
+            rel(eq.pole_height / eq.pressure.cbrt(), z0) < 1e-6,
+            "ε = {eps:e}"
+        );
+    }
+    // Across the change from shooting to extrapolating (at P = 2.5e-5) the state is
+    // continuous to the tolerance.
+    let at = |p: f64| solve(&hyper(1.0, p, tol)).unwrap().equilibrium;
+    let (below, above) = (at(2.5e-5 * (1.0 - 1e-12)), at(2.5e-5 * (1.0 + 1e-12)));
+    assert!(rel(below.pole_height, above.pole_height) < tol);
+    assert!(rel(below.volume, above.volume) < tol);
+    assert!(rel(below.pole_stretch - 1.0, above.pole_stretch - 1.0) < 1e-6);
+    let (fb, fa) = (&below.fields, &above.fields);
+    for j in 0..fb.z.len() {
+        assert!(
+            (fb.z[j] - fa.z[j]).abs() <= tol * below.pole_height,
+            "z at R = {}",
+            fb.radius[j]
+        );
+        assert!((fb.sigma1[j] - fa.sigma1[j]).abs() <= 1e-6 * fa.sigma1[0].abs());
+    }
+}
+
+/// A tensioned membrane at tiny pressures (k > 1, or a magnet whose term tensions or
+/// stiffens the flat membrane) responds linearly: z0/P is the same from P = 1e-4 to 1e-300
+/// (before, a tolerance absolute in z and in the rim miss left it wrong below 1e-12).
+#[test]
+fn tensioned_membranes_respond_linearly_down_to_the_smallest_pressures() {
+    let cases = [
+        hyper(1.1, 0.0, 1e-8),
+        with_magnet(hyper(1.0, 0.0, 1e-8), MagnetModel::Qu2024, -0.1),
+        with_magnet(hyper(1.0, 0.0, 1e-8), MagnetModel::Zhao2019, 0.1),
+        with_magnet(hyper(1.0, 0.0, 1e-8), MagnetModel::Yan2023, 0.1),
+    ];
+    for mut problem in cases {
+        let ratio = |problem: &mut hmem_solver::Problem, p: f64| {
+            problem.control = Control::Pressure(p);
+            solve(problem).unwrap().equilibrium.pole_height / p
+        };
+        let reference = ratio(&mut problem, 1e-6);
+        for p in [1e-9, 1e-15, 1e-50, 1e-150, 1e-300] {
+            let r = ratio(&mut problem, p);
+            assert!(
+                (r - reference).abs() < 1e-8 * reference,
+                "{:?}: z0/P = {r} at P = {p:e}, {reference} at 1e-6",
+                problem.magnet
+            );
+        }
+    }
+    // qu2024 at κ < 0 tensions the flat membrane by −κ: z0 = P/(4|κ|) exactly in the limit.
+    let mut qu = with_magnet(hyper(1.0, 1e-200, 1e-8), MagnetModel::Qu2024, -0.1);
+    qu.control = Control::Pressure(1e-200);
+    let z = solve(&qu).unwrap().equilibrium.pole_height;
+    assert!((z / 1e-200 - 2.5).abs() < 1e-8, "{z}");
+}
+
+/// The error estimate is never below the true error (against tolerance-1e-13 solves) on the
+/// hard cases: a nearly flat membrane, a huge pre-stretch, each magnet model, a magnet that
+/// nearly removes the thickness stiffness, and relaxed wrinkling.
+#[test]
+fn the_error_estimate_bounds_the_error_on_the_hard_cases() {
+    let mut wrinkled = with_magnet(hyper(1.0, 0.2, 1e-8), MagnetModel::Qu2024, 0.5);
+    wrinkled.wrinkling = hmem_physics::Wrinkling::Relaxed;
+    let cases = [
+        hyper(1.0, 1e-3, 1e-8),
+        hyper(1000.0, 1e-3, 1e-8),
+        with_magnet(hyper(1.0, 0.6, 1e-8), MagnetModel::Qu2024, -0.9),
+        with_magnet(hyper(1.0, 0.6, 1e-8), MagnetModel::Zhao2019, -0.3),
+        with_magnet(hyper(1.0, 0.6, 1e-8), MagnetModel::Yan2023, 0.5),
+        wrinkled,
+    ];
+    for case in cases {
+        let at = |tol: f64| {
+            let mut p = case.clone();
+            p.tolerance = tol;
+            solve(&p).unwrap()
+        };
+        let reference = at(1e-13);
+        for tol in [1e-2, 1e-4, 1e-6, 1e-8] {
+            let r = at(tol);
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+            let (e, re) = (&r.equilibrium, &reference.equilibrium);
+            let error = [
+                rel(e.pole_stretch, re.pole_stretch),
+                rel(e.pole_height, re.pole_height),
+                rel(e.volume, re.volume),
+                rel(r.limit.pressure, reference.limit.pressure),
+            ]
+            .into_iter()
+            .fold(0.0, f64::max);
+            assert!(
+                r.error_estimate >= error,
+                "{}, tol {tol}: estimate {} < error {error}",
+                case.state(),
+                r.error_estimate
+            );
+        }
+    }
+}
