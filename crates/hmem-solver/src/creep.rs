@@ -454,6 +454,9 @@ pub(crate) struct AdaptiveRun<'s, 'a, M: MagnetTerm> {
     stepper: Stepper,
     /// Attempts in a row that failed for another reason than their error.
     failures: usize,
+    /// The first row when the scene's t = 0 solve is given: its equilibrium, limit pressure
+    /// and least dissipation rate (the history itself steps from its own).
+    first_row: Option<(Equilibrium, f64, f64)>,
     stats: HistoryStats,
 }
 
@@ -479,15 +482,16 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             }
             other => other?,
         };
-        // The t = 0 state: the scene's own t = 0 solve where it is given (one state, one
-        // value in the summary, fields.csv and the first row), else the history's.
-        let (eq, limit, min_dissipation) = match method.initial {
-            Some((eq, limit)) => {
-                method.last_fold.set(Some(*limit));
-                (eq.clone(), *limit, method.least_dissipation(0.0, eq))
-            }
-            None => method.observe(0.0, &nodes0, &xi0, first.pole_stretch, None)?,
-        };
+        // The history steps from its own t = 0 state, whatever was solved before it (so that
+        // it is the same history whoever asks), and records as its first row the scene's
+        // own t = 0 solve where that is given: one state, one value in the summary,
+        // fields.csv and the history.
+        let (eq, limit, min_dissipation) =
+            method.observe(0.0, &nodes0, &xi0, first.pole_stretch, None)?;
+        let first_row = method.initial.map(|(eq, limit)| {
+            let d = method.least_dissipation(0.0, eq);
+            (eq.clone(), limit.pressure, d)
+        });
         let nodes = if w == 0 {
             nodes0
         } else {
@@ -513,6 +517,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             eq,
             limit,
             min_dissipation,
+            first_row,
             control,
             watch: FoldWatch::new(method.tol),
             stepper,
@@ -543,6 +548,14 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
     }
 
     fn state(&self) -> HistoryState<'_> {
+        if let (0.0, Some((eq, limit, d))) = (self.t, &self.first_row) {
+            return HistoryState {
+                time: 0.0,
+                equilibrium: eq,
+                limit_pressure: Some(*limit),
+                min_dissipation_rate: Some(*d),
+            };
+        }
         HistoryState {
             time: self.t,
             equilibrium: &self.eq,

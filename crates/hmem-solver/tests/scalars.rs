@@ -142,7 +142,10 @@ fn a_failed_point_fails_whatever_the_columns() {
         history: None,
     };
     let e = job.scalars(&[Scalar::Volume], &mut go).unwrap_err();
-    assert!(matches!(e, SolverError::AboveLimitPressure { .. }), "{e}");
+    assert!(
+        matches!(e.root(), SolverError::AboveLimitPressure { .. }),
+        "{e}"
+    );
 }
 
 #[test]
