@@ -5,12 +5,17 @@ use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
-use hmem_figures::{FigureError, Resolution};
+use hmem_figures::{FigureError, Resolution, Scenes};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Writes `<id>.png` and `<id>.svg` of every selected figure to `out`. A figure that fails
 /// is reported and the others are still drawn; the first failure is returned at the end.
-pub fn run(scenes: &Path, out: &Path, only: Option<&[String]>, quick: bool) -> anyhow::Result<()> {
+pub fn run(
+    scenes: &Scenes,
+    out: &Path,
+    only: Option<&[String]>,
+    quick: bool,
+) -> anyhow::Result<()> {
     let figures = hmem_figures::select(only)?;
     let res = if quick {
         Resolution::quick()

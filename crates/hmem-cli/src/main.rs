@@ -120,9 +120,10 @@ enum Command {
         /// Fewer output points and a looser tolerance (seconds instead of minutes).
         #[arg(long)]
         quick: bool,
-        /// Directory of the paper's scenes.
-        #[arg(long, value_name = "DIR", default_value = "fixtures/scenes/paper")]
-        scenes: PathBuf,
+        /// Directory of the paper's scenes [default: the scenes of fixtures/scenes/paper/
+        /// built into hmem, so that it runs from any directory].
+        #[arg(long, value_name = "DIR")]
+        scenes: Option<PathBuf>,
     },
 }
 
@@ -219,7 +220,10 @@ fn run(command: Command) -> anyhow::Result<u8> {
             only,
             quick,
             scenes,
-        } => figures::run(&scenes, &out, only.as_deref(), quick)?,
+        } => {
+            let scenes = scenes.map_or(hmem_figures::Scenes::BuiltIn, hmem_figures::Scenes::Dir);
+            figures::run(&scenes, &out, only.as_deref(), quick)?
+        }
         Command::Sweep {
             base,
             vary,

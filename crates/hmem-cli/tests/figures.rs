@@ -1,5 +1,6 @@
-//! `hmem figures` end to end: PNG and SVG written with a summary line per figure, exit status
-//! 2 for an unknown figure or a missing scene.
+//! `hmem figures` end to end: PNG and SVG written with a summary line per figure, from any
+//! directory (the scenes are built in), exit status 2 for an unknown figure or a missing
+//! scene.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -80,4 +81,15 @@ fn an_unknown_figure_or_a_missing_scene_is_exit_status_2() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("fig06_base.json"), "{}", stderr(&o));
+}
+
+#[test]
+fn figures_run_outside_the_repository_with_their_built_in_scenes() {
+    let elsewhere = tempfile::tempdir().unwrap();
+    let o = hmem(
+        &["figures", "--quick", "--only", "fig06", "--out", "figs"],
+        elsewhere.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(elsewhere.path().join("figs/fig06.png").is_file());
 }

@@ -14,7 +14,7 @@
 //! - sweeps: the scene at t = 0 with the pressure (and field) replaced, one equilibrium per
 //!   point (no limit point or error estimate: a sweep plots neither).
 
-use std::path::Path;
+use crate::scenes::Scenes;
 
 use hmem_io::{Job, Loading, Outcome, Scene};
 use hmem_solver::{Equilibrium, ErrorKind, Fields, HistorySpec, Method, SolverError};
@@ -259,7 +259,7 @@ pub fn grid(range: Range, max: Option<usize>) -> Vec<f64> {
 /// them all in parallel, and reads the curves off the outcomes.
 pub fn compute(
     figure: &Figure,
-    scene_dir: &Path,
+    scene_dir: &Scenes,
     res: &Resolution,
 ) -> Result<FigureValues, FigureError> {
     let mut plan = Plan::default();
@@ -380,12 +380,12 @@ fn wire_map(plan: &mut Plan, m: &MapSpec, res: &Resolution) -> Vec<usize> {
     runs
 }
 
-fn load_scenes(figure: &Figure, dir: &Path) -> Result<Vec<(&'static str, Scene)>, FigureError> {
+fn load_scenes(figure: &Figure, dir: &Scenes) -> Result<Vec<(&'static str, Scene)>, FigureError> {
     figure
         .scene_files()
         .into_iter()
         .map(|file| {
-            hmem_io::load_scene(dir.join(file))
+            dir.load(file)
                 .map(|s| (file, s))
                 .map_err(|error| FigureError::Scene {
                     figure: figure.id.to_string(),
@@ -398,12 +398,12 @@ fn load_scenes(figure: &Figure, dir: &Path) -> Result<Vec<(&'static str, Scene)>
 /// The scene of a run with its variation and the resolution applied, as a validated job.
 fn prepare(
     figure: &Figure,
-    dir: &Path,
+    dir: &Scenes,
     scenes: &[(&'static str, Scene)],
     run: &Run,
     res: &Resolution,
 ) -> Result<Job, FigureError> {
-    let file = dir.join(run.scene.file);
+    let file = dir.path(run.scene.file);
     let unsuitable = |message: String| FigureError::Unsuitable {
         figure: figure.id.to_string(),
         scene: file.clone(),
@@ -500,20 +500,20 @@ fn no_equilibrium(e: &SolverError) -> bool {
 
 fn read_curve(
     figure: &Figure,
-    dir: &Path,
+    dir: &Scenes,
     curve: &Curve,
     runs: &CurveRuns,
     outcomes: &[Result<Solved, SolverError>],
 ) -> Result<Vec<Line>, FigureError> {
     let failed = |error: SolverError| FigureError::Solver {
         figure: figure.id.to_string(),
-        scene: dir.join(curve.scene.file),
+        scene: dir.path(curve.scene.file),
         curve: curve.label.clone(),
         error,
     };
     let unsuitable = |message: &str| FigureError::Unsuitable {
         figure: figure.id.to_string(),
-        scene: dir.join(curve.scene.file),
+        scene: dir.path(curve.scene.file),
         message: message.to_string(),
     };
     match (&curve.series, runs) {

@@ -18,6 +18,7 @@ pub mod compute;
 pub mod contour;
 pub mod error;
 pub mod render;
+pub mod scenes;
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +26,7 @@ pub use catalog::{Figure, Quantity, figure, figures, ids};
 pub use compute::{FigureValues, Line, PanelValues, Plotted, Resolution, VolumeMap, compute};
 pub use error::FigureError;
 pub use render::render;
+pub use scenes::Scenes;
 
 /// The figures named in `only` (all of them for `None`), in catalog order; an unknown name
 /// is an error.
@@ -54,10 +56,11 @@ pub struct Made {
     pub files: Vec<PathBuf>,
 }
 
-/// Computes `figure` from the scenes in `scene_dir` and writes `out_dir/<id>.png` and `.svg`.
+/// Computes `figure` from the scenes `scene_dir` gives and writes `out_dir/<id>.png` and
+/// `.svg`.
 pub fn make(
     figure: &Figure,
-    scene_dir: &Path,
+    scene_dir: &Scenes,
     out_dir: &Path,
     res: &Resolution,
 ) -> Result<Made, FigureError> {

@@ -3,17 +3,11 @@
 //! for `models`, docs/model.md), with the fitted reading of docs/reproduction.md. What hmem
 //! does not reproduce (listed there) is not asserted.
 
-use std::path::PathBuf;
-
-use hmem_figures::{FigureValues, Line, Plotted, Resolution, compute, figure};
-
-fn scene_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenes/paper")
-}
+use hmem_figures::{FigureValues, Line, Plotted, Resolution, Scenes, compute, figure};
 
 fn quick(id: &str) -> FigureValues {
     let fig = figure(id).unwrap_or_else(|| panic!("no figure {id}"));
-    compute(&fig, &scene_dir(), &Resolution::quick()).unwrap_or_else(|e| panic!("{e}"))
+    compute(&fig, &Scenes::BuiltIn, &Resolution::quick()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn line<'a>(v: &'a FigureValues, panel: usize, label: &str) -> &'a Line {

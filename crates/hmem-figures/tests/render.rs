@@ -5,7 +5,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use hmem_figures::render::{PNG_SCALE, figure_size};
-use hmem_figures::{FigureError, Resolution, compute, figure, make, select};
+use hmem_figures::{FigureError, Resolution, Scenes, compute, figure, make, select};
 
 fn scene_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenes/paper")
@@ -25,7 +25,13 @@ fn png_size(file: &Path) -> (u32, u32) {
 fn a_small_figure_is_written_as_png_and_svg() {
     let out = tempfile::tempdir().unwrap();
     let fig = figure("fig06").unwrap();
-    let made = make(&fig, &scene_dir(), out.path(), &Resolution::quick()).unwrap();
+    let made = make(
+        &fig,
+        &Scenes::Dir(scene_dir()),
+        out.path(),
+        &Resolution::quick(),
+    )
+    .unwrap();
     let png = out.path().join("fig06.png");
     let svg = out.path().join("fig06.svg");
     assert_eq!(made.files, vec![png.clone(), svg.clone()]);
@@ -55,7 +61,12 @@ fn a_volume_map_with_missing_points_is_drawn() {
             points: 3,
         };
     }
-    let values = compute(&fig, dir.path(), &Resolution::quick()).unwrap();
+    let values = compute(
+        &fig,
+        &Scenes::Dir(dir.path().to_path_buf()),
+        &Resolution::quick(),
+    )
+    .unwrap();
     let hmem_figures::Plotted::Map(map) = &values.panels[0].content else {
         panic!("a map")
     };
@@ -72,7 +83,12 @@ fn a_volume_map_with_missing_points_is_drawn() {
 fn a_missing_or_invalid_scene_is_an_input_error() {
     let fig = figure("fig06").unwrap();
     let empty = tempfile::tempdir().unwrap();
-    let e = compute(&fig, empty.path(), &Resolution::quick()).unwrap_err();
+    let e = compute(
+        &fig,
+        &Scenes::Dir(empty.path().to_path_buf()),
+        &Resolution::quick(),
+    )
+    .unwrap_err();
     assert!(
         matches!(e, FigureError::Scene { .. }) && e.is_input_error(),
         "{e}"
@@ -84,7 +100,12 @@ fn a_missing_or_invalid_scene_is_an_input_error() {
         r#"{"pressure": 0.3, "prestretch": 0.5}"#,
     )
     .unwrap();
-    let e = compute(&fig, empty.path(), &Resolution::quick()).unwrap_err();
+    let e = compute(
+        &fig,
+        &Scenes::Dir(empty.path().to_path_buf()),
+        &Resolution::quick(),
+    )
+    .unwrap_err();
     assert!(
         e.is_input_error() && e.to_string().contains("prestretch"),
         "{e}"
@@ -96,7 +117,7 @@ fn a_missing_or_invalid_scene_is_an_input_error() {
     }
     let e = compute(
         &figure("fig19").unwrap(),
-        empty.path(),
+        &Scenes::Dir(empty.path().to_path_buf()),
         &Resolution::quick(),
     )
     .unwrap_err();
@@ -129,4 +150,26 @@ fn every_scene_of_the_catalog_exists() {
             assert!(scene_dir().join(file).is_file(), "{}: {file}", fig.id);
         }
     }
+}
+
+/// The scenes built into hmem are the files of `fixtures/scenes/paper/`, every one and as
+/// they are, so that `hmem figures` run from anywhere computes what the repository holds.
+#[test]
+fn the_built_in_scenes_are_the_fixtures() {
+    let mut files: Vec<String> = fs::read_dir(scene_dir())
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            (p.extension()? == "json").then(|| p.file_name()?.to_str().map(String::from))?
+        })
+        .collect();
+    files.sort();
+    let built_in: Vec<&str> = Scenes::built_in().collect();
+    assert_eq!(built_in, files);
+    for file in &files {
+        let from_disk = hmem_io::load_scene(scene_dir().join(file)).unwrap();
+        assert_eq!(Scenes::BuiltIn.load(file).unwrap(), from_disk, "{file}");
+    }
+    let missing = Scenes::BuiltIn.load("fig99.json").unwrap_err();
+    assert!(missing.to_string().contains("fig99.json"), "{missing}");
 }
