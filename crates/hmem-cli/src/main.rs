@@ -120,9 +120,10 @@ enum Command {
         /// Fewer output points and a looser tolerance (seconds instead of minutes).
         #[arg(long)]
         quick: bool,
-        /// Directory of the paper's scenes.
-        #[arg(long, value_name = "DIR", default_value = "fixtures/scenes/paper")]
-        scenes: PathBuf,
+        /// Directory of the paper's scenes [default: the scenes of fixtures/scenes/paper/
+        /// built into hmem, so that it runs from any directory].
+        #[arg(long, value_name = "DIR")]
+        scenes: Option<PathBuf>,
     },
 }
 
@@ -154,6 +155,9 @@ fn run(command: Command) -> anyhow::Result<u8> {
             let (scene, job) = load(&file)?;
             let outcome = solve(&job, !summary).with_context(|| name(&file))?;
             if let Some(warning) = wrinkle_warning(&job, &outcome) {
+                eprintln!("{warning}");
+            }
+            if let Some(warning) = tolerance_warning(&job, &outcome) {
                 eprintln!("{warning}");
             }
             if summary {
@@ -216,7 +220,10 @@ fn run(command: Command) -> anyhow::Result<u8> {
             only,
             quick,
             scenes,
-        } => figures::run(&scenes, &out, only.as_deref(), quick)?,
+        } => {
+            let scenes = scenes.map_or(hmem_figures::Scenes::BuiltIn, hmem_figures::Scenes::Dir);
+            figures::run(&scenes, &out, only.as_deref(), quick)?
+        }
         Command::Sweep {
             base,
             vary,
@@ -390,6 +397,25 @@ fn wrinkle_warning(job: &Job, outcome: &Outcome) -> Option<String> {
          (it wrinkles); \"wrinkling\": \"relaxed\" in the scene solves it by tension-field \
          theory (docs/model.md §6)"
     ))
+}
+
+/// An error estimate above the tolerance says that the tolerance was not reached (as
+/// `within_tolerance: false` in the summary).
+fn tolerance_warning(job: &Job, outcome: &Outcome) -> Option<String> {
+    let report = match outcome {
+        Outcome::Equilibrium(report) => report,
+        Outcome::History(h) => h.initial.as_ref()?,
+    };
+    let tol = job.problem.tolerance;
+    (report.error_estimate > tol).then(|| {
+        format!(
+            "warning: the error estimate {} exceeds the tolerance {}: the results are not \
+             known to the tolerance asked (a looser tolerance, or a state less close to a flat \
+             membrane or to the precision of double numbers, reaches it)",
+            hmem_solver::Number(report.error_estimate),
+            hmem_solver::Number(tol)
+        )
+    })
 }
 
 fn describe(report: &Report) -> String {

@@ -7,7 +7,7 @@
 use std::ops::ControlFlow;
 
 use hmem_physics::{
-    Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
+    Fibre, Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
 };
 
 use crate::collocation::{Collocation, CollocationStats, Discretisation};
@@ -17,11 +17,13 @@ use crate::history::{History, HistorySpec};
 use crate::internal::Unrelaxed;
 use crate::meridian::Meridian;
 use crate::method::Method;
+use crate::number::Number;
 use crate::paper::PaperProcedure;
 use crate::program::Program;
 use crate::rk::Stats;
 use crate::rules::{self, Input, MAX_TOLERANCE};
 use crate::shooting::{Shooting, uniform_grid};
+use crate::small_strain;
 use crate::solution::{Equilibrium, LimitPoint};
 use crate::stepper::HistoryProblem;
 
@@ -99,6 +101,7 @@ trait TypedSolver {
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
     fn collocated(&self, problem: &Problem)
     -> Result<(Equilibrium, CollocationStats), SolverError>;
+    fn slack_when_flat(&self, problem: &Problem) -> Result<bool, SolverError>;
     fn curve(
         &self,
         problem: &Problem,
@@ -116,6 +119,7 @@ trait TypedSolver {
         &self,
         problem: &Problem,
         spec: &HistorySpec,
+        initial: Option<&Report>,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<History, SolverError>;
 }
@@ -182,6 +186,13 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         equilibrium_with(problem, &self.membrane(problem), hint)
     }
 
+    fn slack_when_flat(&self, problem: &Problem) -> Result<bool, SolverError> {
+        let m = self.membrane(problem);
+        with_shooting(problem, &m, problem.tolerance, |s| {
+            Ok(small_strain::slack_when_flat(s))
+        })
+    }
+
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError> {
         let m = self.membrane(problem);
         with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
@@ -246,6 +257,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         &self,
         problem: &Problem,
         spec: &HistorySpec,
+        initial: Option<&Report>,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<History, SolverError> {
         if let Method::Paper {
@@ -268,20 +280,25 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             problem.tolerance,
             &grid,
         )
+        .with_initial(initial.map(|r| (&r.equilibrium, &r.limit)))
         .run(progress)
     }
 }
 
 /// Solves the problem at t = 0 (ξ ≡ 1), with its limit point and an error estimate.
 pub fn solve(problem: &Problem) -> Result<Report, SolverError> {
-    typed(problem).solve(problem)
+    typed(problem)
+        .solve(problem)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 /// The equilibrium and the limit point of its branch, as [`solve`] finds them, without the
 /// second resolution of the error estimate (fields on `problem.output_points` points, none
 /// if 0).
 pub fn solve_with_limit(problem: &Problem) -> Result<(Equilibrium, LimitPoint), SolverError> {
-    typed(problem).solve_with_limit(problem)
+    typed(problem)
+        .solve_with_limit(problem)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 /// The output grid of `n` points; empty for 0 (scalars only).
@@ -293,7 +310,9 @@ fn output_grid(n: usize) -> Vec<f64> {
 /// (unless the Newton solve fails and needs its bracket) and no error estimate. What a sweep
 /// needs; [`solve`] gives the full report. `hint` is a pole stretch to start Newton from.
 pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, SolverError> {
-    typed(problem).equilibrium(problem, hint)
+    typed(problem)
+        .equilibrium(problem, hint)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 /// The load-controlled equilibrium by collocation alone, whatever `problem.solver` says, with
@@ -347,7 +366,9 @@ fn collocated_with<M: MagnetTerm>(
 
 /// The limit point of the problem's equilibrium curve alone (its control is ignored).
 pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
-    typed(problem).limit_point(problem)
+    typed(problem)
+        .limit_point(problem)
+        .map_err(|e| e.for_state(|| format!("the limit point of the curve{}", problem.setting())))
 }
 
 /// Runs `f` with the shooting solver of `problem` at t = 0 (ξ ≡ 1) at tolerance `tol`.
@@ -394,6 +415,11 @@ fn load_controlled<M: MagnetTerm>(
 /// The equilibrium under `control` on `grid`: under load control the stable branch (its
 /// mirror image for P < 0), below `limit` if it is known; under displacement control any
 /// point of the curve.
+/// The pre-stretch of a shooting problem.
+fn problem_k<M: MagnetTerm>(s: &Shooting<'_, M, Unrelaxed>) -> f64 {
+    s.meridian.prestretch
+}
+
 fn controlled<M: MagnetTerm>(
     s: &Shooting<'_, M, Unrelaxed>,
     solver: Discretisation,
@@ -402,12 +428,25 @@ fn controlled<M: MagnetTerm>(
     hint: Option<f64>,
     grid: &[f64],
 ) -> Result<Equilibrium, SolverError> {
+    // A membrane slack when flat is extrapolated from states with strains of 1e-4 below
+    // them, where its stretches keep too few digits of its strains (`small_strain`).
+    let k = problem_k(s);
     match control {
         Control::Pressure(p) => {
-            let eq = load_controlled(s, solver, p.abs(), limit, hint, grid)?;
+            let eq = if p != 0.0
+                && p.abs() < small_strain::NODE_PRESSURE
+                && small_strain::slack_when_flat(s)
+            {
+                small_strain::under_pressure(s, p.abs(), limit, grid)?
+            } else {
+                load_controlled(s, solver, p.abs(), limit, hint, grid)?
+            };
             Ok(if p < 0.0 { eq.mirrored() } else { eq })
         }
         Control::PoleStretch(l0) => {
+            if l0 - k < small_strain::NODE_STRAIN && l0 > k && small_strain::slack_when_flat(s) {
+                return small_strain::at_pole_stretch(s, l0, grid);
+            }
             let p = s.pressure_at(l0, None)?;
             s.state(l0, p, grid)
         }
@@ -421,7 +460,9 @@ pub fn equilibrium_paper(
     radial_steps: usize,
     hint: Option<f64>,
 ) -> Result<Equilibrium, SolverError> {
-    typed(problem).paper_equilibrium(problem, radial_steps, hint)
+    typed(problem)
+        .paper_equilibrium(problem, radial_steps, hint)
+        .map_err(|e| e.for_state(|| problem.state()))
 }
 
 fn equilibrium_with<M: MagnetTerm>(
@@ -451,7 +492,9 @@ pub fn curve_until(
     progress: &mut dyn FnMut(usize) -> ControlFlow<()>,
 ) -> Result<Curve, SolverError> {
     rules::curve(n, overshoot)?;
-    typed(problem).curve(problem, n, overshoot, progress)
+    typed(problem)
+        .curve(problem, n, overshoot, progress)
+        .map_err(|e| e.for_state(|| format!("the equilibrium curve{}", problem.setting())))
 }
 
 fn solve_at<M: MagnetTerm>(
@@ -493,6 +536,11 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
     .filter(|e| e.is_finite())
     .fold(0.0, f64::max)
         * factor;
+    // Both solves share the precision of the stretches, which a second resolution cannot
+    // see: it bounds the estimate from below for a nearly flat membrane.
+    let error_estimate = error_estimate.max(with_shooting(problem, m, tol, |s| {
+        Ok(small_strain::precision(s, problem.control, eq.pole_stretch))
+    })?);
     Ok(Report {
         wrinkled: eq.fields.wrinkled(),
         slack: eq.fields.slack(),
@@ -562,6 +610,83 @@ pub fn history_until(
     spec: &HistorySpec,
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<History, SolverError> {
+    history_from(problem, spec, None, progress)
+}
+
+/// Checks a history's rules against its problem: those of the spec itself
+/// ([`HistorySpec::check`]), the tolerance, and for a membrane slack when flat (k = 1
+/// without a field) pressures of 0 or at least [`rules::MIN_SLACK_HISTORY_PRESSURE`].
+pub fn check_history(problem: &Problem, spec: &HistorySpec) -> Result<(), SolverError> {
     spec.check()?;
-    typed(problem).history(problem, spec, progress)
+    rules::history_tolerance(problem.tolerance)?;
+    if spec.method == Method::Adaptive && typed(problem).slack_when_flat(problem)? {
+        rules::slack_history_pressure(&spec.pressure)?;
+    }
+    Ok(())
+}
+
+/// [`history`] from the t = 0 solve `initial` of the same problem ([`solve`]), if done
+/// already: the `adaptive` method then records that state as its first row (the paper's
+/// records its own).
+pub fn history_from(
+    problem: &Problem,
+    spec: &HistorySpec,
+    initial: Option<&Report>,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<History, SolverError> {
+    check_history(problem, spec)?;
+    typed(problem)
+        .history(problem, spec, initial, progress)
+        .map_err(|e| e.for_state(|| format!("the creep history{}", problem.setting())))
+}
+
+impl Problem {
+    /// The state asked for, as an error names it: `pressure 0.6, zhao2019 coupling 2`.
+    pub fn state(&self) -> String {
+        let control = match self.control {
+            Control::Pressure(p) => format!("pressure {}", Number(p)),
+            Control::PoleStretch(l) => format!("pole stretch {}", Number(l)),
+        };
+        let mut parts = vec![control];
+        if self.prestretch != 1.0 {
+            parts.push(format!("pre-stretch {}", Number(self.prestretch)));
+        }
+        if let Some(m) = &self.magnet {
+            parts.push(format!(
+                "{} coupling {}",
+                m.model.name(),
+                Number(m.coupling)
+            ));
+            if m.fibre == Fibre::Normal {
+                parts.push("normal fibre".into());
+            }
+        }
+        if self.wrinkling == Wrinkling::Relaxed {
+            parts.push("relaxed wrinkling".into());
+        }
+        parts.join(", ")
+    }
+
+    /// What the problem is besides its control and coupling, for the errors of a curve or
+    /// a history: ` (pre-stretch 1.1, zhao2019, normal fibre)`, or nothing.
+    fn setting(&self) -> String {
+        let mut parts = Vec::new();
+        if self.prestretch != 1.0 {
+            parts.push(format!("pre-stretch {}", Number(self.prestretch)));
+        }
+        if let Some(m) = &self.magnet {
+            parts.push(m.model.name().to_string());
+            if m.fibre == Fibre::Normal {
+                parts.push("normal fibre".into());
+            }
+        }
+        if self.wrinkling == Wrinkling::Relaxed {
+            parts.push("relaxed wrinkling".into());
+        }
+        if parts.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", parts.join(", "))
+        }
+    }
 }
