@@ -85,7 +85,9 @@ def test_above_limit_pressure_matches_cli(cli, tmp_path):
     assert err.pressure == 5.0
     limit = hmem.run(SCENES / "hyper_p06.json").limit_pressure
     assert err.limit_pressure == limit
-    assert f"limit pressure {limit}" in str(err)
+    # The message quotes the limit short (12 significant digits); the attribute is exact.
+    quoted = str(err).split("limit pressure ")[1].split()[0]
+    assert len(quoted) <= 14 and abs(float(quoted) - limit) <= 1e-11 * limit
 
 
 def test_other_solver_error_is_solver_error(cli, tmp_path):
