@@ -81,9 +81,15 @@ def test_chunks_keep_the_planned_overhead_under_a_tenth(pool, kind, scenes, colu
     point_s = (time.perf_counter() - t0) / 20
     plan = hmem.plan_chunks(pool, point_s, len(scenes), workers=2)
     # The planned share is what the sizing promises, exactly (not a timing).
+    share = -(-len(scenes) // 2)
+    balanced = -(-len(scenes) // (2 * hmem.TASKS_PER_WORKER))
     if not plan.capped:
         assert plan.overhead_share <= hmem.OVERHEAD_BUDGET + 1e-12
-        assert plan.chunksize == 1 or (plan.chunksize - 1) * point_s * hmem.OVERHEAD_BUDGET < plan.overhead_s
+    # The least chunk that keeps both the budget and the balance, within a worker's share.
+    assert plan.chunksize <= share
+    assert plan.chunksize == share or plan.chunksize >= balanced
+    smaller = plan.chunksize - 1
+    assert smaller == 0 or smaller < balanced or smaller * point_s * hmem.OVERHEAD_BUDGET < plan.overhead_s * (1 - hmem.OVERHEAD_BUDGET)
     serial, parallel = measured_overhead(pool, scenes, columns)
     with_chunks = 1 - serial / (2 * parallel)
     print(

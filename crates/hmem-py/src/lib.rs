@@ -333,9 +333,13 @@ impl PyResult_ {
             .map(|(c, v)| (c.name().to_string(), serde_json::json!(v)))
             .collect();
         let summary_json = serde_json::Value::Object(map).to_string();
-        let summary = json_loads(py, &summary_json)?
-            .cast_into::<PyDict>()?
-            .unbind();
+        // Built directly, not parsed back from the text, with the same values: a float is
+        // exact either way, and a missing or non-finite one is None, as JSON null loads.
+        let summary = PyDict::new(py);
+        for (c, v) in columns.iter().zip(values) {
+            summary.set_item(c.name(), v.filter(|x| x.is_finite()))?;
+        }
+        let summary = summary.unbind();
         Ok(Self {
             summary_json,
             summary,
@@ -463,6 +467,8 @@ impl PyResult_ {
             || py.None().into_bound(py),
             |d| d.bind(py).clone().into_any(),
         );
+        // The summary dict travels too: pickle's own dicts load faster than JSON text is
+        // parsed, which is most of a scalar result's cost in an executor sweep.
         let args = PyTuple::new(
             py,
             [
@@ -470,6 +476,7 @@ impl PyResult_ {
                 opt(&self.fields),
                 opt(&self.history),
                 snapshots,
+                self.summary.bind(py).clone().into_any(),
             ],
         )?;
         PyTuple::new(py, [restore, args.into_any()])
@@ -500,16 +507,21 @@ impl PyResult_ {
 
 /// Unpickles a `Result` (its `__reduce__`).
 #[pyfunction]
+#[pyo3(signature = (summary_json, fields, history, snapshots, summary = None))]
 fn _result_from_state(
     py: Python<'_>,
     summary_json: String,
     fields: Option<Py<PyDict>>,
     history: Option<Py<PyDict>>,
     snapshots: Option<Py<PyList>>,
+    summary: Option<Py<PyDict>>,
 ) -> PyResult<PyResult_> {
-    let summary = json_loads(py, &summary_json)?
-        .cast_into::<PyDict>()?
-        .unbind();
+    let summary = match summary {
+        Some(s) => s,
+        None => json_loads(py, &summary_json)?
+            .cast_into::<PyDict>()?
+            .unbind(),
+    };
     Ok(PyResult_ {
         summary_json,
         summary,

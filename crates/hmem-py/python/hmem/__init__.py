@@ -62,6 +62,10 @@ __all__ = [
 #: The share of an executor's work that scheduling may cost; chunks are sized for it.
 OVERHEAD_BUDGET = 0.1
 
+#: Chunks per worker at least, when points are slow enough that the budget allows more:
+#: fewer tasks for the scheduler, and the last chunk idles the others for 1/16 of a share.
+TASKS_PER_WORKER = 16
+
 
 class _Progress:
     """A progress display: tqdm when it is installed, else one stderr line rewritten."""
@@ -177,7 +181,13 @@ def plan_chunks(
     n: int,
     workers: int | None = None,
 ) -> ChunkPlan:
-    """Measures the executor's task round trip and sizes chunks of points of ``point_s``."""
+    """Measures the executor's task round trip and sizes chunks of points of ``point_s``.
+
+    A chunk is long enough for the round trip to stay under ``OVERHEAD_BUDGET`` of its
+    work, and at least 1/``TASKS_PER_WORKER`` of a worker's share: the idle round trip
+    measured here undercounts what each task costs the scheduler and the client, who share
+    the workers' cores, while a chunk left over at the end idles the others for at most
+    that share."""
     # The first task may start the workers; the next ones measure the round trip. Each
     # task's argument differs, or Dask (pure tasks by default) would answer from its cache.
     executor.submit(_noop, time.perf_counter_ns()).result()
@@ -189,9 +199,10 @@ def plan_chunks(
     overhead = sorted(trips)[len(trips) // 2]
     workers = workers or _workers(executor)
     want = max(1, math.ceil(overhead * (1 - OVERHEAD_BUDGET) / (OVERHEAD_BUDGET * max(point_s, 1e-9))))
+    balanced = max(1, math.ceil(n / (workers * TASKS_PER_WORKER)))
     share = max(1, math.ceil(n / workers))
     return ChunkPlan(
-        chunksize=min(want, share),
+        chunksize=min(max(want, balanced), share),
         overhead_s=overhead,
         point_s=point_s,
         workers=workers,
@@ -211,8 +222,16 @@ def _sendable(scene: Any) -> Any:
         return e
 
 
-#: Points solved here to time a point before chunks are sized (they are kept).
-CALIBRATION_POINTS = 4
+#: Points per worker solved first, one per task, to time a point before chunks are sized
+#: (they are kept; the workers time them, so the calibration runs in parallel).
+CALIBRATION_POINTS = 2
+
+
+def _timed_chunk(scenes: list[Any], columns: list[str] | None) -> tuple[float, list[Any]]:
+    """A chunk in a worker, with the seconds it took there."""
+    t0 = time.perf_counter()
+    out = _sweep_chunk(scenes, columns)
+    return time.perf_counter() - t0, out
 
 
 def sweep(
@@ -280,15 +299,23 @@ def _sweep_executor(
     done = n - len(todo)
     try:
         if todo and chunksize is None:
-            # A few points solved here time the work of a point (and are kept).
-            first, todo = todo[:CALIBRATION_POINTS], todo[CALIBRATION_POINTS:]
-            t0 = time.perf_counter()
-            solved = _hmem._sweep([scenes[i] for i in first], 1, columns, None)
-            point_s = (time.perf_counter() - t0) / len(first)
-            for i, r in zip(first, solved):
-                out[i] = _placed(r, i)
+            # The workers time a few points (kept), in parallel; chunks are sized from them.
+            workers = _workers(executor)
+            first, todo = todo[: CALIBRATION_POINTS * workers], todo[CALIBRATION_POINTS * workers :]
+            timed = [executor.submit(_timed_chunk, [scenes[i]], columns) for i in first]
+            try:
+                seconds = []
+                for i, future in zip(first, timed):
+                    dt, (r,) = future.result()
+                    out[i] = _placed(r, i)
+                    seconds.append(dt)
+            except BaseException:
+                for f in timed:
+                    f.cancel()
+                raise
             done += len(first)
-            chunksize = plan_chunks(executor, point_s, len(todo)).chunksize
+            point_s = sorted(seconds)[len(seconds) // 2]
+            chunksize = plan_chunks(executor, point_s, len(todo), workers).chunksize
         if cb is not None:
             cb(done, n)
         size = max(1, chunksize or 1)

@@ -114,6 +114,7 @@ class Curve:
     def __len__(self) -> int: ...
 
 OVERHEAD_BUDGET: float
+TASKS_PER_WORKER: int
 CALIBRATION_POINTS: int
 
 class ChunkPlan:
