@@ -393,9 +393,10 @@ fn wrinkle_warning(job: &Job, outcome: &Outcome) -> Option<String> {
     let (time, [a, b]) = first;
     Some(format!(
         "warning: the hoop stress is compressive (σ2 < 0) on R in [{a:.4}, {b:.4}] at t = \
-         {time}: a membrane cannot carry compression, so membrane theory does not hold there \
+         {}: a membrane cannot carry compression, so membrane theory does not hold there \
          (it wrinkles); \"wrinkling\": \"relaxed\" in the scene solves it by tension-field \
-         theory (docs/model.md §6)"
+         theory (docs/model.md §6)",
+        hmem_solver::Number(time)
     ))
 }
 
