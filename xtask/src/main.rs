@@ -31,15 +31,18 @@ enum Task {
         #[arg(long)]
         no_solid: bool,
     },
-    /// Work-precision benchmark of hmem against the paper's method and FEniCSx: tables,
-    /// CSV and plots in target/bench/.
+    /// Work-precision benchmark of hmem against the paper's method, FEniCSx and scipy's
+    /// solve_bvp: tables, CSV and plots in target/bench/.
     Bench {
         /// Two settings per method and single runs (a smoke test, about a minute).
         #[arg(long)]
         quick: bool,
-        /// Skip FEniCSx (hmem and the paper's method only).
+        /// Skip FEniCSx.
         #[arg(long)]
         no_fenicsx: bool,
+        /// Skip scipy's solve_bvp (with --no-fenicsx: no Python at all).
+        #[arg(long)]
+        no_solve_bvp: bool,
         /// Only these cases: equilibrium_field, limit_pressure, creep_p09, creep_p10, sweep.
         #[arg(long, num_args = 1..)]
         only: Vec<String>,
@@ -57,8 +60,15 @@ fn main() -> std::process::ExitCode {
         Task::Bench {
             quick,
             no_fenicsx,
+            no_solve_bvp,
             only,
-        } => bench::run(quick, no_fenicsx, &only).map(|()| true),
+        } => {
+            let peers = bench::Peers {
+                fenicsx: !no_fenicsx,
+                solve_bvp: !no_solve_bvp,
+            };
+            bench::run(quick, peers, &only).map(|()| true)
+        }
     };
     match result {
         Ok(true) => std::process::ExitCode::SUCCESS,

@@ -109,8 +109,11 @@ pub fn ensure_venv(venv: &Path, lock: &Path) -> Result<PathBuf> {
     )?;
     // An import check now gives a clear message instead of a failure mid-run.
     run(
-        Command::new(&python).args(["-c", "from mpi4py import MPI; import dolfinx, ufl"]),
-        "importing dolfinx in the new venv",
+        Command::new(&python).args([
+            "-c",
+            "from mpi4py import MPI; import dolfinx, ufl, scipy.integrate",
+        ]),
+        "importing dolfinx and scipy in the new venv",
     )?;
     std::fs::write(&stamp, want)?;
     Ok(python)

@@ -1,16 +1,19 @@
 //! The benchmark scenes and how hmem and the paper's method are run on each.
 //!
 //! Every case measures one reported quantity at a ladder of settings per method, against a
-//! reference computed by hmem at its tightest tolerance.
+//! reference computed by hmem at its tightest tolerance. hmem runs every case once with each
+//! [`Discretisation`] (`Problem::solver`), a line each; a line that only repeats another
+//! (the discretisation falls back to shooting for that quantity) is folded into it by
+//! [`Case::fold_identical_lines`], so a quantity that gains a collocated solve gains its line.
 
 use anyhow::{Context, Result, bail};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{
-    Control, HistorySpec, Magnet, Method, Problem, Program, equilibrium, equilibrium_paper,
-    history, limit_point, sweep,
+    Control, Discretisation, HistorySpec, Magnet, Method, Problem, Program, equilibrium,
+    equilibrium_paper, history, limit_point, sweep,
 };
 
-use crate::report::{Case, relative_error};
+use crate::report::{Case, QU2024, hmem_method, relative_error};
 use crate::timing::{Budget, measure};
 
 /// The settings each method is run at.
@@ -74,10 +77,17 @@ fn creep_material() -> Result<Material> {
     }])?)
 }
 
+/// Every discretisation hmem has, in the order of its names (the scene's default first).
+pub fn discretisations() -> impl Iterator<Item = Discretisation> {
+    Discretisation::NAMES
+        .into_iter()
+        .filter_map(Discretisation::from_name)
+}
+
 fn problem(p: f64, material: Material, magnet: Option<Magnet>, tol: f64) -> Problem {
     Problem {
         wrinkling: Default::default(),
-        solver: Default::default(),
+        solver: Discretisation::default(),
         prestretch: 1.0,
         control: Control::Pressure(p),
         material,
@@ -96,7 +106,8 @@ fn new_case(name: &str, title: &str, quantity: &str, reference: f64, note: Strin
         quantity: quantity.into(),
         reference,
         reference_note: note,
-        fenicsx_check: None,
+        checks: Vec::new(),
+        same_as: Vec::new(),
         points: Vec::new(),
     }
 }
@@ -114,24 +125,30 @@ pub fn equilibrium_field(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case>
         reference,
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
-    for &tol in &l.tolerances {
-        let pr = at(tol);
-        timed(
-            &mut case,
-            l,
-            "hmem",
-            format!("tol {tol:.0e}"),
-            log,
-            || equilibrium(&pr, None).map(|e| e.pole_height),
-            scalar,
-        );
+    for d in discretisations() {
+        for &tol in &l.tolerances {
+            let pr = Problem {
+                solver: d,
+                ..at(tol)
+            };
+            timed(
+                &mut case,
+                l,
+                &hmem_method(d),
+                format!("tol {tol:.0e}"),
+                log,
+                || equilibrium(&pr, None).map(|e| e.pole_height),
+                scalar,
+            );
+        }
     }
+    case.fold_identical_lines();
     let pr = at(1e-10);
     for &n in &l.radial_steps {
         timed(
             &mut case,
             l,
-            "qu2024",
+            QU2024,
             format!("{n} radial steps"),
             log,
             || equilibrium_paper(&pr, n, None).map(|e| e.pole_height),
@@ -153,18 +170,24 @@ pub fn limit_pressure(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         reference,
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
-    for &tol in &l.tolerances {
-        let pr = at(tol);
-        timed(
-            &mut case,
-            l,
-            "hmem",
-            format!("tol {tol:.0e}"),
-            log,
-            || limit_point(&pr).map(|lp| lp.pressure),
-            scalar,
-        );
+    for d in discretisations() {
+        for &tol in &l.tolerances {
+            let pr = Problem {
+                solver: d,
+                ..at(tol)
+            };
+            timed(
+                &mut case,
+                l,
+                &hmem_method(d),
+                format!("tol {tol:.0e}"),
+                log,
+                || limit_point(&pr).map(|lp| lp.pressure),
+                scalar,
+            );
+        }
     }
+    case.fold_identical_lines();
     Ok(case)
 }
 
@@ -184,8 +207,11 @@ pub fn creep(
     log: &mut dyn FnMut(&str),
 ) -> Result<Case> {
     let material = creep_material()?;
-    let run = |tol: f64, method: Method| -> Result<f64> {
-        let pr = problem(p, material.clone(), None, tol);
+    let run = |tol: f64, method: Method, solver: Discretisation| -> Result<f64> {
+        let pr = Problem {
+            solver,
+            ..problem(p, material.clone(), None, tol)
+        };
         let spec = HistorySpec {
             end: 40.0,
             outputs: vec![],
@@ -202,7 +228,11 @@ pub fn creep(
             CreepQuantity::InstabilityTime => h.instability.map_or(f64::NAN, |i| i.time),
         })
     };
-    let reference = run(l.reference_tolerance, Method::Adaptive)?;
+    let reference = run(
+        l.reference_tolerance,
+        Method::Adaptive,
+        Discretisation::default(),
+    )?;
     if !reference.is_finite() {
         bail!("{name}: the reference history does not report its quantity");
     }
@@ -223,17 +253,20 @@ pub fn creep(
         reference,
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
-    for &tol in &l.tolerances {
-        timed(
-            &mut case,
-            l,
-            "hmem",
-            format!("tol {tol:.0e}"),
-            log,
-            || run(tol, Method::Adaptive),
-            scalar,
-        );
+    for d in discretisations() {
+        for &tol in &l.tolerances {
+            timed(
+                &mut case,
+                l,
+                &hmem_method(d),
+                format!("tol {tol:.0e}"),
+                log,
+                || run(tol, Method::Adaptive, d),
+                scalar,
+            );
+        }
     }
+    case.fold_identical_lines();
     for &(dt, n) in &l.time_steps {
         let method = Method::Paper {
             time_step: dt,
@@ -243,10 +276,10 @@ pub fn creep(
         timed(
             &mut case,
             l,
-            "qu2024",
+            QU2024,
             setting,
             log,
-            || run(1e-10, method),
+            || run(1e-10, method, Discretisation::default()),
             scalar,
         );
     }
@@ -264,9 +297,12 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
             .collect()
     };
     let (pressures, couplings) = (grid(0.1, 1.2), grid(-0.1, 0.1));
-    let base = |tol| problem(0.1, Material::hyperelastic(), Some(FIELD), tol);
-    let volumes = |method: Method, tol: f64| -> Result<Vec<f64>> {
-        sweep(&base(tol), &pressures, &couplings, method)?
+    let base = |tol, solver| Problem {
+        solver,
+        ..problem(0.1, Material::hyperelastic(), Some(FIELD), tol)
+    };
+    let volumes = |method: Method, tol: f64, solver: Discretisation| -> Result<Vec<f64>> {
+        sweep(&base(tol, solver), &pressures, &couplings, method)?
             .into_iter()
             .map(|pt| {
                 pt.state.map(|s| s.volume).with_context(|| {
@@ -275,7 +311,11 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
             })
             .collect()
     };
-    let reference = volumes(Method::Adaptive, l.reference_tolerance)?;
+    let reference = volumes(
+        Method::Adaptive,
+        l.reference_tolerance,
+        Discretisation::default(),
+    )?;
     let corner = *reference.last().context("empty sweep")?;
     let mut case = new_case(
         "sweep",
@@ -302,18 +342,21 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         let corner = vs.as_ref().map_or(f64::NAN, |v| v[v.len() - 1]);
         (corner, Some(worst(vs)))
     };
-    for &tol in &l.tolerances {
-        let run = || volumes(Method::Adaptive, tol);
-        timed(
-            &mut case,
-            l,
-            "hmem",
-            format!("tol {tol:.0e}"),
-            log,
-            run,
-            read,
-        );
+    for d in discretisations() {
+        for &tol in &l.tolerances {
+            let run = || volumes(Method::Adaptive, tol, d);
+            timed(
+                &mut case,
+                l,
+                &hmem_method(d),
+                format!("tol {tol:.0e}"),
+                log,
+                run,
+                read,
+            );
+        }
     }
+    case.fold_identical_lines();
     for &m in &l.sweep_radial_steps {
         let run = || {
             volumes(
@@ -322,12 +365,13 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
                     radial_steps: m,
                 },
                 1e-10,
+                Discretisation::default(),
             )
         };
         timed(
             &mut case,
             l,
-            "qu2024",
+            QU2024,
             format!("{m} radial steps"),
             log,
             run,
@@ -369,7 +413,7 @@ fn rayon_threads() -> usize {
 
 fn line(case: &str, p: &crate::report::Point) -> String {
     format!(
-        "{case:>18}  {:<8} {:<28} value {:<20.12} error {:>8.1e}  {} ({} runs)",
+        "{case:>18}  {:<16} {:<28} value {:<20.12} error {:>8.1e}  {} ({} runs)",
         p.method,
         p.setting,
         p.value,

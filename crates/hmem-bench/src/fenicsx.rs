@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Deserialize;
 
-use crate::report::{Case, relative_error};
+use crate::report::{Case, FENICSX};
 
 #[derive(Debug, Deserialize)]
 pub struct Run {
@@ -52,7 +52,7 @@ pub fn merge(run: &Run, cases: &mut [Case]) -> Result<()> {
         );
         for p in &fc.points {
             let point = case.push(
-                "fenicsx",
+                FENICSX,
                 p.label.clone(),
                 p.value,
                 p.solve_seconds,
@@ -60,10 +60,7 @@ pub fn merge(run: &Run, cases: &mut [Case]) -> Result<()> {
             );
             point.setup_seconds = p.compile_seconds;
         }
-        case.fenicsx_check = fc
-            .points
-            .last()
-            .map(|p| relative_error(p.value, case.reference));
+        case.check_with_last(FENICSX);
     }
     Ok(())
 }

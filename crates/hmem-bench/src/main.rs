@@ -1,13 +1,16 @@
 //! `hmem-bench`: the work–precision benchmark (driven by `cargo xtask bench`).
 //!
-//! Measures hmem's default method at a ladder of tolerances and the paper's procedure
-//! (`qu2024`) at a ladder of steps on five scenes, merges FEniCSx's timings if given, and
-//! writes `<out>/<case>.csv`, `<out>/<case>.png|svg` and `<out>/summary.md`.
+//! Measures hmem with each discretisation at a ladder of tolerances and the paper's
+//! procedure (`qu2024`) at a ladder of steps on five scenes, merges FEniCSx's and
+//! `scipy.integrate.solve_bvp`'s timings if given, and writes `<out>/<case>.csv`,
+//! `<out>/<case>.png|svg` and `<out>/summary.md`. It fails (after writing them) if
+//! solve_bvp's finest run disagrees with hmem's reference ([`solve_bvp::check`]).
 
 mod cases;
 mod fenicsx;
 mod plot;
 mod report;
+mod solve_bvp;
 mod timing;
 
 use std::path::PathBuf;
@@ -18,7 +21,9 @@ use clap::Parser;
 use crate::cases::{CreepQuantity, Ladders};
 
 #[derive(Parser)]
-#[command(about = "Work-precision benchmark of hmem against the paper's method and FEniCSx")]
+#[command(
+    about = "Work-precision benchmark of hmem against the paper's method, FEniCSx and solve_bvp"
+)]
 struct Args {
     /// Output directory.
     #[arg(long, default_value = "target/bench")]
@@ -26,6 +31,9 @@ struct Args {
     /// FEniCSx timings written by validation/fenicsx/bench.py.
     #[arg(long)]
     fenicsx: Option<PathBuf>,
+    /// solve_bvp timings written by validation/scipy/bvp.py.
+    #[arg(long)]
+    solve_bvp: Option<PathBuf>,
     /// Two settings per method, single runs, a 9 × 9 sweep (a smoke test).
     #[arg(long)]
     quick: bool,
@@ -96,6 +104,16 @@ fn main() -> Result<()> {
     } else {
         machine.push_str(" FEniCSx: not run.");
     }
+    let bvp = args.solve_bvp.as_deref().map(solve_bvp::read).transpose()?;
+    if let Some(run) = &bvp {
+        solve_bvp::merge(run, &mut cases)?;
+        machine.push_str(&format!(
+            " solve_bvp: SciPy {}, the whole solve timed (its initial guess included).",
+            run.scipy
+        ));
+    } else {
+        machine.push_str(" solve_bvp: not run.");
+    }
     plot::register_font()?;
     for case in &cases {
         let stem = args.out.join(&case.name);
@@ -110,5 +128,5 @@ fn main() -> Result<()> {
     )?;
     println!("{summary}");
     eprintln!("wrote {}", args.out.display());
-    Ok(())
+    solve_bvp::check(&cases)
 }

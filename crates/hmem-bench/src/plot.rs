@@ -6,7 +6,7 @@ use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::report::{Case, TARGET_ERROR};
+use crate::report::{Case, FENICSX, QU2024, SOLVE_BVP, TARGET_ERROR, is_hmem};
 
 /// The font of the PNGs: embedded, so a machine without fontconfig renders the same text.
 /// (DejaVu Sans, the asset hmem-figures ships with its licence.)
@@ -30,18 +30,22 @@ pub fn work_precision(case: &Case, stem: &Path) -> Result<()> {
 
 fn colour(method: &str) -> RGBColor {
     match method {
-        "hmem" => RGBColor(0, 90, 181),
-        "qu2024" => RGBColor(220, 50, 32),
-        _ => RGBColor(0, 140, 70),
+        "hmem shooting" => RGBColor(0, 90, 181),
+        "hmem collocation" => RGBColor(120, 40, 180),
+        QU2024 => RGBColor(220, 50, 32),
+        SOLVE_BVP => RGBColor(225, 130, 0),
+        FENICSX => RGBColor(0, 140, 70),
+        _ => RGBColor(90, 90, 90),
     }
 }
 
-fn label(method: &str) -> &str {
+fn label(method: &str) -> String {
     match method {
-        "hmem" => "hmem (default, tolerance ladder)",
-        "qu2024" => "qu2024 (the paper's procedure)",
-        "fenicsx" => "FEniCSx membrane (solve time)",
-        other => other,
+        QU2024 => "qu2024 (the paper's procedure)".into(),
+        FENICSX => "FEniCSx membrane (solve time)".into(),
+        SOLVE_BVP => "scipy solve_bvp (tolerance ladder)".into(),
+        hmem if is_hmem(hmem) => format!("{hmem} (tolerance ladder)"),
+        other => other.into(),
     }
 }
 

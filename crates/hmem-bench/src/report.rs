@@ -3,15 +3,36 @@
 
 use std::fmt::Write as _;
 
+use hmem_solver::Discretisation;
 use serde::Serialize;
 
-/// The relative error at which the issue's speed goals are stated.
+/// The relative error at which the speed goals are stated.
 pub const TARGET_ERROR: f64 = 1e-6;
+
+/// The paper's procedure, run by hmem.
+pub const QU2024: &str = "qu2024";
+/// The FEniCSx membrane model of `validation/fenicsx/`.
+pub const FENICSX: &str = "fenicsx";
+/// `scipy.integrate.solve_bvp` on the BVP of `validation/scipy/`.
+pub const SOLVE_BVP: &str = "solve_bvp";
+/// The peers hmem's lines are compared with, in the order of the tables.
+pub const PEERS: [&str; 3] = [QU2024, FENICSX, SOLVE_BVP];
+
+/// The method name of hmem's line with one discretisation: `hmem shooting`,
+/// `hmem collocation`.
+pub fn hmem_method(d: Discretisation) -> String {
+    format!("hmem {}", d.name())
+}
+
+/// Whether a method is one of hmem's lines.
+pub fn is_hmem(method: &str) -> bool {
+    method.starts_with("hmem")
+}
 
 /// One measured setting of one method.
 #[derive(Clone, Debug, Serialize)]
 pub struct Point {
-    /// `hmem`, `qu2024` or `fenicsx`.
+    /// [`hmem_method`] of a discretisation, or one of [`PEERS`].
     pub method: String,
     /// The setting, e.g. `tol 1e-6`, `dt 0.01, 400 radial steps`, `P4, 64 cells`.
     pub setting: String,
@@ -34,9 +55,21 @@ pub struct Case {
     pub reference: f64,
     /// How the reference was obtained.
     pub reference_note: String,
-    /// FEniCSx's finest value, relative to the reference (the cross-check), if it ran.
-    pub fenicsx_check: Option<f64>,
+    /// The peers' most accurate runs against the reference (the cross-checks).
+    pub checks: Vec<PeerCheck>,
+    /// hmem lines left out because every value equals another line's to the last bit (the
+    /// discretisation falls back to that one for this quantity): (line, the line it equals).
+    pub same_as: Vec<(String, String)>,
     pub points: Vec<Point>,
+}
+
+/// A peer's finest run against the reference of a case.
+#[derive(Clone, Debug, Serialize)]
+pub struct PeerCheck {
+    pub method: String,
+    pub setting: String,
+    /// Its relative error.
+    pub error: f64,
 }
 
 impl Case {
@@ -73,6 +106,48 @@ impl Case {
 
     pub fn points_of<'a>(&'a self, method: &'a str) -> impl Iterator<Item = &'a Point> + 'a {
         self.points.iter().filter(move |p| p.method == method)
+    }
+
+    /// Records the last point of `method` (its finest setting) as the cross-check of the
+    /// reference.
+    pub fn check_with_last(&mut self, method: &str) {
+        if let Some(p) = self.points_of(method).last() {
+            let check = PeerCheck {
+                method: p.method.clone(),
+                setting: p.setting.clone(),
+                error: p.error,
+            };
+            self.checks.push(check);
+        }
+    }
+
+    /// Drops every hmem line whose points have the same settings and bit-identical values
+    /// as an earlier hmem line's, and records it in [`Case::same_as`]: a discretisation
+    /// that falls back to another for this quantity measures the same solve twice. Once it
+    /// solves the quantity itself its values differ, and its line is kept.
+    pub fn fold_identical_lines(&mut self) {
+        let lines: Vec<String> = self
+            .methods()
+            .into_iter()
+            .filter(|m| is_hmem(m))
+            .map(String::from)
+            .collect();
+        let key = |c: &Case, m: &str| -> Vec<(String, u64, u64)> {
+            c.points_of(m)
+                .map(|p| (p.setting.clone(), p.value.to_bits(), p.error.to_bits()))
+                .collect()
+        };
+        for (i, later) in lines.iter().enumerate() {
+            let mine = key(self, later);
+            if let Some(earlier) = lines[..i]
+                .iter()
+                .find(|e| !self.same_as.iter().any(|(l, _)| l == *e) && key(self, e) == mine)
+            {
+                self.same_as.push((later.clone(), earlier.clone()));
+            }
+        }
+        let dropped: Vec<String> = self.same_as.iter().map(|(l, _)| l.clone()).collect();
+        self.points.retain(|p| !dropped.contains(&p.method));
     }
 }
 
@@ -125,11 +200,11 @@ pub fn time_to_reach<'a>(points: impl Iterator<Item = &'a Point>, target: f64) -
     }
 }
 
-/// How many times faster hmem is than `peer` at `target`: `Some((ratio, exact))`, where
-/// `exact` is false when the peer never reaches the target and the ratio is a lower bound
-/// (its most accurate run's time against hmem's time at the target).
-pub fn speedup(case: &Case, peer: &str, target: f64) -> Option<(f64, bool)> {
-    let Some(Reach::Seconds(ours)) = time_to_reach(case.points_of("hmem"), target) else {
+/// How many times faster the hmem line `ours` is than `peer` at `target`:
+/// `Some((ratio, exact))`, where `exact` is false when the peer never reaches the target and
+/// the ratio is a lower bound (its most accurate run's time against ours at the target).
+pub fn speedup(case: &Case, ours: &str, peer: &str, target: f64) -> Option<(f64, bool)> {
+    let Some(Reach::Seconds(ours)) = time_to_reach(case.points_of(ours), target) else {
         return None;
     };
     match time_to_reach(case.points_of(peer), target)? {
@@ -171,8 +246,28 @@ pub fn fmt_seconds(s: f64) -> String {
     }
 }
 
-/// The Markdown summary of all cases: the headline table (time at the target error and
-/// speed-ups), then every point.
+/// The name of a peer in the tables.
+fn peer_title(peer: &str) -> &str {
+    match peer {
+        FENICSX => "FEniCSx",
+        other => other,
+    }
+}
+
+/// A speed-up as the tables show it.
+fn fmt_ratio(r: Option<(f64, bool)>) -> String {
+    match r {
+        Some((r, true)) => format!("{r:.0}×"),
+        // The peer's best run is cheaper than hmem at the target but not as accurate: no
+        // ratio at equal error exists.
+        Some((r, false)) if r < 1.0 => "peer never reaches it".into(),
+        Some((r, false)) => format!("≥ {r:.0}×"),
+        None => "—".into(),
+    }
+}
+
+/// The Markdown summary of all cases: the headline table (one row per case and hmem line:
+/// time at the target error and speed-ups over each peer), then every point.
 pub fn markdown(cases: &[Case], machine: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# hmem work–precision benchmark\n");
@@ -180,36 +275,71 @@ pub fn markdown(cases: &[Case], machine: &str) -> String {
     let _ = writeln!(
         s,
         "Times are medians of repeated runs in this session. Errors are relative to the \
-         reference of each case (hmem at its tightest tolerance, cross-checked with FEniCSx's \
-         finest run). \"Time at {TARGET_ERROR:.0e}\" is interpolated log–log on each method's \
-         work–precision front; a peer that never reaches it is shown with its best run, and its \
-         speed-up is then a lower bound (≥).\n"
+         reference of each case (hmem at its tightest tolerance, cross-checked with the \
+         peers' finest runs). \"Time at {TARGET_ERROR:.0e}\" is interpolated log–log on each \
+         method's work–precision front; a peer that never reaches it is shown with its best \
+         run, and its speed-up is then a lower bound (≥). hmem has one line per \
+         discretisation; a line whose every value equals another's to the last bit is the \
+         same solve (the discretisation falls back to the other for that quantity) and is \
+         marked instead of listed.\n"
     );
-    let _ = writeln!(
-        s,
-        "| case | quantity | hmem at {TARGET_ERROR:.0e} | qu2024 at {TARGET_ERROR:.0e} | FEniCSx at {TARGET_ERROR:.0e} | vs qu2024 | vs FEniCSx |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let mut head = format!("| case | quantity | hmem | hmem at {TARGET_ERROR:.0e} |");
+    let mut rule = String::from("|---|---|---|---|");
+    for peer in PEERS {
+        let _ = write!(head, " {} at {TARGET_ERROR:.0e} |", peer_title(peer));
+        rule.push_str("---|");
+    }
+    for peer in PEERS {
+        let _ = write!(head, " vs {} |", peer_title(peer));
+        rule.push_str("---|");
+    }
+    let _ = writeln!(s, "{head}\n{rule}");
     for c in cases {
-        let ratio = |peer: &str| match speedup(c, peer, TARGET_ERROR) {
-            Some((r, true)) => format!("{r:.0}×"),
-            // The peer's best run is cheaper than hmem at the target but not as accurate:
-            // no ratio at equal error exists.
-            Some((r, false)) if r < 1.0 => "peer never reaches it".into(),
-            Some((r, false)) => format!("≥ {r:.0}×"),
-            None => "—".into(),
-        };
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            c.name,
-            c.quantity,
-            fmt_reach(time_to_reach(c.points_of("hmem"), TARGET_ERROR)),
-            fmt_reach(time_to_reach(c.points_of("qu2024"), TARGET_ERROR)),
-            fmt_reach(time_to_reach(c.points_of("fenicsx"), TARGET_ERROR)),
-            ratio("qu2024"),
-            ratio("fenicsx"),
-        );
+        let peers: Vec<String> = PEERS
+            .iter()
+            .map(|peer| fmt_reach(time_to_reach(c.points_of(peer), TARGET_ERROR)))
+            .collect();
+        let mut lines: Vec<(String, Option<&str>)> = c
+            .methods()
+            .into_iter()
+            .filter(|m| is_hmem(m))
+            .map(|m| (m.to_string(), None))
+            .collect();
+        lines.extend(c.same_as.iter().map(|(l, e)| (l.clone(), Some(e.as_str()))));
+        for (line, same) in &lines {
+            let name = line.strip_prefix("hmem ").unwrap_or(line);
+            let mut row = format!("| {} | {} | {name} |", c.name, c.quantity);
+            match same {
+                Some(e) => {
+                    let _ = write!(
+                        row,
+                        " = {} (falls back to it) |",
+                        e.strip_prefix("hmem ").unwrap_or(e)
+                    );
+                    for _ in 0..2 * PEERS.len() {
+                        row.push_str(" |");
+                    }
+                }
+                None => {
+                    let _ = write!(
+                        row,
+                        " {} |",
+                        fmt_reach(time_to_reach(c.points_of(line), TARGET_ERROR))
+                    );
+                    for p in &peers {
+                        let _ = write!(row, " {p} |");
+                    }
+                    for peer in PEERS {
+                        let _ = write!(
+                            row,
+                            " {} |",
+                            fmt_ratio(speedup(c, line, peer, TARGET_ERROR))
+                        );
+                    }
+                }
+            }
+            let _ = writeln!(s, "{row}");
+        }
     }
     for c in cases {
         let _ = writeln!(s, "\n## {}: {}\n", c.name, c.title);
@@ -218,10 +348,20 @@ pub fn markdown(cases: &[Case], machine: &str) -> String {
             "Quantity: {}. Reference {:.12} ({}).",
             c.quantity, c.reference, c.reference_note
         );
-        if let Some(d) = c.fenicsx_check {
+        for check in &c.checks {
             let _ = writeln!(
                 s,
-                "FEniCSx's finest run differs from it by {d:.1e} (relative)."
+                "{}'s finest run ({}) differs from it by {:.1e} (relative).",
+                peer_title(&check.method),
+                check.setting,
+                check.error
+            );
+        }
+        for (line, earlier) in &c.same_as {
+            let _ = writeln!(
+                s,
+                "{line}: every value equals {earlier}'s to the last bit (it falls back to it \
+                 here); not listed."
             );
         }
         let _ = writeln!(
@@ -262,7 +402,8 @@ mod tests {
             quantity: "q".into(),
             reference: 1.0,
             reference_note: "exact".into(),
-            fenicsx_check: None,
+            checks: Vec::new(),
+            same_as: Vec::new(),
             points: Vec::new(),
         };
         for &(m, err, secs) in points {
@@ -303,9 +444,49 @@ mod tests {
             time_to_reach(c.points_of("hmem"), 1e-6),
             Some(Reach::Seconds(0.01))
         );
-        let (r, exact) = speedup(&c, "qu2024", 1e-6).unwrap();
+        let (r, exact) = speedup(&c, "hmem", "qu2024", 1e-6).unwrap();
         assert!(!exact && (r - 400.0).abs() < 1e-9);
-        assert!(speedup(&c, "fenicsx", 1e-6).is_none());
+        assert!(speedup(&c, "hmem", "fenicsx", 1e-6).is_none());
+    }
+
+    #[test]
+    fn a_line_identical_to_another_is_folded_and_marked() {
+        let mut c = case(&[
+            ("hmem shooting", 1e-4, 1e-3),
+            ("hmem shooting", 1e-8, 1e-2),
+            ("hmem collocation", 1e-4, 2e-3),
+            ("hmem collocation", 1e-8, 3e-2),
+            ("qu2024", 1e-4, 1e-3),
+        ]);
+        let mut kept = c.clone();
+        // Bit-identical values (timings differ): the same solve, folded.
+        c.fold_identical_lines();
+        assert_eq!(
+            c.same_as,
+            vec![("hmem collocation".to_string(), "hmem shooting".to_string())]
+        );
+        assert_eq!(c.methods(), vec!["hmem shooting", "qu2024"]);
+        let md = markdown(std::slice::from_ref(&c), "m");
+        assert!(
+            md.contains("| c | q | collocation | = shooting (falls back to it) |"),
+            "{md}"
+        );
+        // One value differs in its last bit: both lines stay.
+        let last = kept
+            .points
+            .iter_mut()
+            .rfind(|p| p.method == "hmem collocation")
+            .unwrap();
+        last.value = f64::from_bits(last.value.to_bits() + 1);
+        kept.fold_identical_lines();
+        assert!(kept.same_as.is_empty());
+        assert_eq!(
+            kept.methods(),
+            vec!["hmem shooting", "hmem collocation", "qu2024"]
+        );
+        let md = markdown(std::slice::from_ref(&kept), "m");
+        // Half-way in log error between 2 ms and 30 ms: √(2 × 30) ms.
+        assert!(md.contains("| c | q | collocation | 7.7 ms |"), "{md}");
     }
 
     #[test]
