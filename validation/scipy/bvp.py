@@ -348,6 +348,13 @@ def main(argv=None):
     for name in names:
         quantity, solve = CASES[name]
         points = []
+        # One untimed solve first: a single timed run (--quick) would otherwise also time
+        # the first calls into scipy (cold caches, lazy imports).
+        try:
+            solve(tolerances[0], a.jacobian)
+        except SolveFailure as e:
+            log(f"bvp: solve failed: case {name}, warm-up: {e}")
+            return 2
         for tol in tolerances:
             label = f"tol {tol:.0e}"
             try:

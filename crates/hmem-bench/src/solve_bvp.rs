@@ -75,8 +75,7 @@ pub fn merge(run: &Run, cases: &mut [Case]) -> Result<()> {
 pub fn check(cases: &[Case]) -> Result<()> {
     for case in cases {
         for c in case.checks.iter().filter(|c| c.method == SOLVE_BVP) {
-            // `!(e <= x)` rather than `e > x`: a NaN error fails too.
-            if !(c.error <= AGREEMENT) {
+            if c.error.is_nan() || c.error > AGREEMENT {
                 bail!(
                     "{}: solve_bvp ({}) and hmem's reference {:.12} differ by {:.1e}, more \
                      than {AGREEMENT:.0e}",
