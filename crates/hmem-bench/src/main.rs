@@ -55,6 +55,7 @@ fn main() -> Result<()> {
     if let Some(bad) = args.only.iter().find(|c| !CASES.contains(&c.as_str())) {
         anyhow::bail!("unknown case {bad:?}; the cases are {}", CASES.join(", "));
     }
+    let load_before = load_average();
     let ladders = if args.quick {
         Ladders::quick()
     } else {
@@ -93,6 +94,12 @@ fn main() -> Result<()> {
         rayon::current_num_threads(),
         if args.quick { "--quick" } else { "full" }
     );
+    // Other work on a shared machine slows every timing; the load says how much there was.
+    if let (Some(before), Some(after)) = (load_before, load_average()) {
+        machine.push_str(&format!(
+            " Load average (1 min) {before:.2} before hmem's timings, {after:.2} after."
+        ));
+    }
     if let Some(path) = &args.fenicsx {
         let run = fenicsx::read(path)?;
         fenicsx::merge(&run, &mut cases)?;
@@ -129,4 +136,10 @@ fn main() -> Result<()> {
     println!("{summary}");
     eprintln!("wrote {}", args.out.display());
     solve_bvp::check(&cases)
+}
+
+/// The 1-minute load average (Linux `/proc/loadavg`), if the system has one.
+fn load_average() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    text.split_whitespace().next()?.parse().ok()
 }
