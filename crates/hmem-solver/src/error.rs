@@ -77,14 +77,25 @@ pub enum SolverError {
         pole_stretch: f64,
         rim_radius: f64,
     },
+    #[error(
+        "no stable branch from the flat state under pressure {} at pole stretch {}: {reason} \
+         (a magnet term that resists turning far beyond the membrane's tension)",
+        Number(*.pressure),
+        Number(*.pole_stretch)
+    )]
+    NoStableBranch {
+        pressure: f64,
+        pole_stretch: f64,
+        reason: &'static str,
+    },
     #[error("the creep history stalled at t = {}: {reason}", Number(*.time))]
     HistoryStalled { time: f64, reason: String },
     #[error(
-        "the membrane is in compression at the pole for pole stretch {} (meridional stress \
-         {}): no tension equilibrium exists there (it would wrinkle); the magnet term may be \
-         compressing the membrane",
+        "the membrane is in compression at the pole for pole stretch {} ({}): no tension \
+         equilibrium exists there (it would wrinkle); the magnet term may be compressing the \
+         membrane",
         Number(*.pole_stretch),
-        Number(*.stress)
+        stress_note(.stress)
     )]
     CompressedPole { pole_stretch: f64, stress: f64 },
     /// The caller's progress callback stopped a history at time `time` (for a curve: after
@@ -107,6 +118,16 @@ pub enum SolverError {
     },
 }
 
+/// The meridional stress at a compressed pole, or why there is none (an energy without a
+/// minimum over the fibre shear gives no number).
+fn stress_note(stress: &f64) -> String {
+    if stress.is_finite() {
+        format!("meridional stress {}", Number(*stress))
+    } else {
+        "no meridional stress: the energy has no minimum over the fibre shear there".into()
+    }
+}
+
 /// ` at R = …` for a shot that stopped at a radius, nothing for one never integrated.
 fn radius_note(r: &Option<f64>) -> String {
     match r {
@@ -123,6 +144,7 @@ impl SolverError {
             Self::AboveLimitPressure { .. }
             | Self::NoPressure { .. }
             | Self::NoLimitPoint { .. }
+            | Self::NoStableBranch { .. }
             | Self::Shot { .. } => ErrorKind::NoEquilibrium,
             Self::CompressedPole { .. }
             | Self::HistoryStalled { .. }

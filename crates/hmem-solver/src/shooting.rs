@@ -321,29 +321,42 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         let xtol = 1e-3 * self.tol.sqrt() * l0;
         let (dl, dp) = (1e-4 * (l0 - k), 1e-4 * p);
         let mut second = jacobian.filter(|j| j.0 < 0.0); // (∂σ/∂λ0, ∂σ/∂P), σ = ∂r(1)/∂λ0
+        let mut last_step: Option<f64> = None;
         for _ in 0..8 {
             let (rim, s) = self.shot_sensitive(l0, p)?;
             let (f1, f2) = (rim.radius - k, s.radius_dl0);
-            let (s_l, s_p) = match second {
-                Some(j) => j,
-                None => {
-                    let (_, a) = self.shot_sensitive(l0 + dl, p)?;
-                    let (_, b) = self.shot_sensitive(l0, p + dp)?;
-                    let j = ((a.radius_dl0 - f2) / dl, (b.radius_dl0 - f2) / dp);
-                    // A maximum of P(λ0): σ falls through zero as λ0 grows.
-                    if !(j.0 < 0.0) {
-                        return None;
-                    }
-                    second = Some(j);
-                    j
-                }
+            // The second derivatives by differences of two more shots at (λ0, P).
+            let differences = || {
+                let (_, a) = self.shot_sensitive(l0 + dl, p)?;
+                let (_, b) = self.shot_sensitive(l0, p + dp)?;
+                let j = ((a.radius_dl0 - f2) / dl, (b.radius_dl0 - f2) / dp);
+                // A maximum of P(λ0): σ falls through zero as λ0 grows.
+                (j.0 < 0.0).then_some(j)
             };
-            let det = s.radius_dl0 * s_p - s.radius_dp * s_l;
-            if !(det != 0.0 && det.is_finite()) {
-                return None;
+            let newton_step = |(s_l, s_p): (f64, f64)| {
+                let det = s.radius_dl0 * s_p - s.radius_dp * s_l;
+                (det != 0.0 && det.is_finite()).then(|| {
+                    (
+                        (-f1 * s_p + s.radius_dp * f2) / det,
+                        (-s.radius_dl0 * f2 + s_l * f1) / det,
+                    )
+                })
+            };
+            let (mut j, fresh) = match second {
+                Some(j) => (j, false),
+                None => (differences()?, true),
+            };
+            let (mut step_l, mut step_p) = newton_step(j)?;
+            // A chord taken far from this fold (one that moved far since the last, as under
+            // a growing field) contracts slowly: once a step shrinks by less than 10×, the
+            // second derivatives are taken again where the iteration is.
+            if !fresh && last_step.is_some_and(|last| step_l.abs() > 0.1 * last.abs()) {
+                j = differences()?;
+                (step_l, step_p) = newton_step(j)?;
             }
-            let step_l = (-f1 * s_p + s.radius_dp * f2) / det;
-            let step_p = (-s.radius_dl0 * f2 + s_l * f1) / det;
+            second = Some(j);
+            let (s_l, s_p) = j;
+            last_step = Some(step_l);
             let (next_l, next_p) = (l0 + step_l, p + step_p);
             // Stay near the guess: a far root belongs to another search.
             let far = (next_l - near.pole_stretch).abs() > 0.2 * (near.pole_stretch - k);
@@ -448,6 +461,17 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         (a, pa, fa): (f64, f64, f64),
         after: (f64, f64, f64),
     ) -> Result<LimitPoint, SolverError> {
+        // A bracket without a sign change: the curve falls already at its first point (a
+        // magnet term that resists turning far beyond the tension folds it within 1e-3 of
+        // the flat state), or a slope that could not be evaluated.
+        if !(fa > 0.0 && after.2 <= 0.0) {
+            return Err(SolverError::NoStableBranch {
+                pressure: pa,
+                pole_stretch: a,
+                reason: "the pressure already falls there as the pole stretch grows (the \
+                         fold lies closer to the flat state)",
+            });
+        }
         let hint = std::cell::Cell::new(Some(0.5 * (pa + after.1)));
         let failed = std::cell::Cell::new(None);
         let (l0, _) = brent_root(
@@ -647,6 +671,16 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
         let (fa, fb) = (self.miss(a, p), self.miss(b, p).max(0.0));
         if fb == 0.0 {
             return Ok(b);
+        }
+        // (A shot from the flat state that lands on the ring, fa = 0, is the root itself at
+        // the smallest pressures.)
+        if !(fa <= 0.0) {
+            return Err(SolverError::NoStableBranch {
+                pressure: p,
+                pole_stretch: a,
+                reason: "a shot from the flat pole stretch already lands outside the ring, so the \
+                         equilibrium would need a pole stretch below the pre-stretch",
+            });
         }
         // A nearly flat membrane's root lies within its strain of k: the tolerances follow.
         let scale = self.strain_scale(sphere::pole_stretch(self.meridian.membrane, k, p));
