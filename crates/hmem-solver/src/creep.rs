@@ -74,6 +74,9 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     integrator: Integrator,
     /// The t = 0 state and limit point the history starts from, if solved already.
     initial: Option<(&'a Equilibrium, &'a LimitPoint)>,
+    /// Right-hand-side evaluations of every shot the history took (stages, observations,
+    /// limit points and fold searches).
+    rhs_evals: Cell<usize>,
 }
 
 /// One stage: the equilibrium under given ξ, its stretches and its creep rate at the nodes.
@@ -126,6 +129,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             last_fold: Cell::default(),
             integrator: Integrator::Automatic,
             initial: None,
+            rhs_evals: Cell::default(),
         }
     }
 
@@ -198,7 +202,10 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             EQUILIBRIUM_TOL * self.tol,
         )?;
         s.near_fold = self.last_fold.get();
-        f(&m, &field, &s)
+        let out = f(&m, &field, &s);
+        self.rhs_evals
+            .set(self.rhs_evals.get() + s.stats.get().rhs_evals);
+        out
     }
 
     /// Equilibrium at time `t` under nodal ξ, and the creep rates it drives.
@@ -478,6 +485,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
                     time: 0.0,
                     state: Some(state),
                 });
+                stats.rhs_evals = method.rhs_evals.get();
                 return Ok(Start::Unstable(instability, stats, Some(d)));
             }
             other => other?,
@@ -565,7 +573,10 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
     }
 
     fn stats(&self) -> HistoryStats {
-        self.stats
+        HistoryStats {
+            rhs_evals: self.method.rhs_evals.get(),
+            ..self.stats
+        }
     }
 
     /// The fold state at t_c ends the rows, its limit pressure its own pressure.

@@ -112,6 +112,9 @@ pub struct HistoryStats {
     pub implicit_steps: usize,
     /// Linear models (approximate Jacobians) the stiff method computed.
     pub linear_models: usize,
+    /// Right-hand-side evaluations of the shots of every equilibrium, limit point and fold
+    /// search of the history (the `adaptive` method; 0 for `paper`).
+    pub rhs_evals: usize,
 }
 
 /// A creep history.

@@ -302,6 +302,37 @@ fn stiff_histories_relax_to_the_spring_alone_at_a_bounded_cost() {
 }
 
 #[test]
+fn a_stiff_history_follows_a_pressure_ramp_at_a_bounded_cost() {
+    // τ = 1e-6 under a ramp from 0.3 to 0.6 over t in [0, 1000], held to t = 2000: the
+    // stiff method follows the moving equilibrium (1065 and 1841 equilibria measured at
+    // 1e-8 and 1e-10; 6189 and unbounded when its sub-steps ignored ∂ξ̇/∂t).
+    for (tol, max_equilibria) in [(1e-8, 1500), (1e-10, 2500)] {
+        let (mut problem, mut spec) = creep(0.3, 2000.0, tol);
+        problem.material = Material::with_branches(vec![MaxwellBranch {
+            fraction: 0.5,
+            relaxation_time: 1e-6,
+        }])
+        .unwrap();
+        spec.pressure = Program::new(vec![(0.0, 0.3), (1000.0, 0.6)]).unwrap();
+        let h = run(&problem, &spec);
+        assert!(h.stats.implicit_steps > 0, "{:?}", h.stats);
+        assert!(h.stats.equilibria < max_equilibria, "{tol}: {:?}", h.stats);
+        let mut relaxed = problem.clone();
+        relaxed.material = problem.material.relaxed();
+        relaxed.control = hmem_solver::Control::Pressure(0.6);
+        let spring = solve(&relaxed).unwrap().equilibrium;
+        let last = h.final_point().unwrap();
+        assert_eq!(last.time, 2000.0);
+        assert!(
+            (last.pole_height - spring.pole_height).abs() < 10.0 * tol * spring.pole_height,
+            "{tol}: {} vs relaxed {}",
+            last.pole_height,
+            spring.pole_height
+        );
+    }
+}
+
+#[test]
 fn loading_programs_drive_the_history() {
     // Ramp the pressure from 0 to 0.8 over t in [0, 2], hold; same end state as a step load
     // only after relaxation, but the ramp never exceeds the step's deflection early on.
@@ -339,4 +370,22 @@ fn hyperelastic_ramp_loses_equilibrium_where_the_pressure_reaches_the_limit() {
     // P(t) = 0.25 t reaches P_lim = 1.8791734688 at t = 7.5166938750.
     let tc = h.instability.expect("the ramp passes the limit").time;
     assert!((tc - 1.8791734688 / 0.25).abs() < 1e-6, "t_c = {tc}");
+}
+
+#[test]
+fn a_yan2023_coupling_program_costs_what_its_fold_needs() {
+    // The field switched on against the inflation over t in [0, 5] moves the fold from
+    // λ0 = 2.2 to 6.4 before the membrane snaps at t_c = 2.34. Each step's fold search
+    // starts from the last fold; a chord Jacobian kept from there contracted by only 0.3
+    // per iteration, gave up after 8 and bracketed instead (40 000 right-hand sides per
+    // search, 1.51 M in all). With the second derivatives renewed once a step shrinks
+    // slowly it takes 1.12 M.
+    let (problem, mut spec) = creep(0.8, 10.0, 1e-8);
+    let problem = with_magnet(problem, MagnetModel::Yan2023, 0.0);
+    spec.coupling = Some(Program::new(vec![(0.0, 0.0), (5.0, -3.0)]).unwrap());
+    let h = run(&problem, &spec);
+    let t_c = h.instability.as_ref().map(|i| i.time);
+    assert!(t_c.is_some_and(|t| (2.3..2.4).contains(&t)), "{t_c:?}");
+    assert!(h.stats.equilibria < 400, "{:?}", h.stats);
+    assert!(h.stats.rhs_evals < 1_250_000, "{:?}", h.stats);
 }
