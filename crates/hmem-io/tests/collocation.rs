@@ -8,7 +8,10 @@
 
 use std::path::PathBuf;
 
-use hmem_solver::{Control, Discretisation, Wrinkling, equilibrium, equilibrium_collocated};
+use hmem_solver::{
+    Control, Discretisation, Wrinkling, equilibrium, equilibrium_collocated, limit_point,
+    limit_point_collocated,
+};
 
 fn scenes(dir: &str) -> Vec<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -102,4 +105,123 @@ fn validation_scenes_agree_with_shooting() {
         (40, 5, vec!["flagged_yan2023_cm05_creep.json".to_string()]),
         "{compared} compared, {left_out} left out, unsolved {unsolved:?}"
     );
+}
+
+/// The limit point by collocation's extended system (alone, no fallback) against shooting's
+/// scan on every flagged scene of `dir` (the t = 0 membrane of a history scene, whatever its
+/// control): the limit pressure to the scene's tolerance, the pole stretch, pole height and
+/// volume of the fold to the precision shooting locates it to.
+/// Returns (compared, left out, the scenes the extended system does not solve).
+fn compare_limits(dir: &str) -> (usize, usize, Vec<String>) {
+    let (mut compared, mut left_out) = (0, 0);
+    let mut unsolved = Vec::new();
+    for file in scenes(dir) {
+        let scene = hmem_io::load_scene(&file).unwrap_or_else(|e| panic!("{e}"));
+        let mut problem = scene.to_problem().unwrap_or_else(|e| panic!("{e}"));
+        let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
+        if problem.wrinkling == Wrinkling::Relaxed {
+            left_out += 1;
+            continue;
+        }
+        problem.solver = Discretisation::Shooting;
+        let shot = limit_point(&problem).unwrap_or_else(|e| panic!("{name:?}: {e}"));
+        let Ok((col, stats)) = limit_point_collocated(&problem) else {
+            problem.solver = Discretisation::Collocation;
+            let keyed = limit_point(&problem).unwrap_or_else(|e| panic!("{name:?}: {e}"));
+            assert_eq!(keyed, shot, "{name:?}: the fallback is shooting's");
+            unsolved.push(name.unwrap_or_default());
+            continue;
+        };
+        let tol = problem.tolerance;
+        // Shooting locates the fold's pole stretch by Brent's method to 1e-3 √tol λ0 (P is
+        // flat there; `shooting.rs`), and the pole height and volume of its fold with it;
+        // collocation's own accuracy there is checked against a polished shot in the
+        // solver's tests.
+        let located = tol.max(1e-3 * tol.sqrt());
+        for (what, c, s, bar) in [
+            ("limit pressure", col.pressure, shot.pressure, tol),
+            ("pole stretch", col.pole_stretch, shot.pole_stretch, located),
+            ("pole height", col.pole_height, shot.pole_height, located),
+            ("volume", col.volume, shot.volume, located),
+        ] {
+            assert!(
+                (c - s).abs() <= bar * s.abs(),
+                "{name:?} {what}: collocation {c} vs shooting {s} (tol {tol}, degree {})",
+                stats.degree
+            );
+        }
+        // Through the scene key, the same answer as collocation alone.
+        problem.solver = Discretisation::Collocation;
+        let keyed = limit_point(&problem).unwrap_or_else(|e| panic!("{name:?}: {e}"));
+        assert_eq!(keyed, col, "{name:?}");
+        compared += 1;
+    }
+    (compared, left_out, unsolved)
+}
+
+#[test]
+fn reference_limit_points_agree_with_shooting() {
+    let (compared, left_out, unsolved) = compare_limits("");
+    // 12 scenes, all flagged.
+    assert_eq!(
+        (compared, left_out, unsolved.len()),
+        (12, 0, 0),
+        "{compared} compared, {left_out} left out, unsolved {unsolved:?}"
+    );
+}
+
+#[test]
+fn validation_limit_points_agree_with_shooting() {
+    let (compared, left_out, unsolved) = compare_limits("validation");
+    // The relaxed scenes shoot; the extended system solves every other one, yan2023 at
+    // m = −0.5 too (its scan starts from the flat state, not from a cap at the load).
+    assert_eq!(
+        (compared, left_out, unsolved.clone()),
+        (41, 5, Vec::<String>::new()),
+        "{compared} compared, {left_out} left out, unsolved {unsolved:?}"
+    );
+}
+
+/// Displacement control by collocation against a shot at 1e-12 (shooting at the scene's
+/// tolerance misses it by up to 1.1 times the tolerance at the fold, λ0 = 2.2: volume
+/// 2.8035140987 against 2.8035140689 at tolerance 1e-8, where collocation is 2.4e-11 off):
+/// the scene given by its pole stretch, and pole stretches through the fold.
+#[test]
+fn displacement_control_agrees_with_shooting() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenes/pole_stretch_1p5.json");
+    let scene = hmem_io::load_scene(&file).unwrap_or_else(|e| panic!("{e}"));
+    let mut problem = scene.to_problem().unwrap_or_else(|e| panic!("{e}"));
+    let tol = problem.tolerance;
+    for l0 in [1.5, 1.9, 2.2, 2.5, 3.0] {
+        problem.control = Control::PoleStretch(l0);
+        problem.solver = Discretisation::Shooting;
+        let shot = equilibrium(
+            &hmem_solver::Problem {
+                tolerance: 1e-12,
+                ..problem.clone()
+            },
+            None,
+        )
+        .unwrap_or_else(|e| panic!("{l0}: {e}"));
+        problem.solver = Discretisation::Collocation;
+        let col = equilibrium(&problem, None).unwrap_or_else(|e| panic!("{l0}: {e}"));
+        for (what, c, s) in [
+            ("pressure", col.pressure, shot.pressure),
+            ("pole height", col.pole_height, shot.pole_height),
+            ("volume", col.volume, shot.volume),
+        ] {
+            assert!(
+                (c - s).abs() <= tol * s.abs(),
+                "λ0 = {l0} {what}: collocation {c} vs shooting {s} (tol {tol})"
+            );
+        }
+        assert_eq!(col.fields.radius, shot.fields.radius);
+        for (i, (c, s)) in col.fields.z.iter().zip(&shot.fields.z).enumerate() {
+            assert!(
+                (c - s).abs() <= tol * shot.pole_height.abs(),
+                "λ0 = {l0} z[{i}]: {c} vs {s}"
+            );
+        }
+    }
 }

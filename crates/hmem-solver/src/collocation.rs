@@ -18,6 +18,7 @@
 //! polynomial loses its spectral accuracy; such scenes shoot (see [`Discretisation`]).
 
 mod basis;
+mod fold;
 mod lu;
 
 use std::cell::Cell;
@@ -31,6 +32,8 @@ use crate::solution::{Equilibrium, Fields, LimitPoint};
 use crate::sphere;
 use basis::{Basis, antiderivative, clenshaw, integral};
 use lu::Lu;
+
+pub use fold::FoldState;
 
 /// How the meridian equations are discretised (scene key `solver`, docs/scene.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -122,6 +125,8 @@ struct Point {
 /// The local inversion at radius `radius` for (a, b) at pressure `p` and its linearisation:
 /// for x = (λ1, φ) solving F(x; A, B, λ2) = 0, dx = −J⁻¹ (F_A dA + F_B dB + F_λ2 dλ2) with
 /// λ2 = a, A = b, B = −P R a²/2 (as `meridian::linearise`, in the collocation unknowns).
+/// With `exact`, W's derivatives are evaluated afresh at the converged inversion.
+#[allow(clippy::too_many_arguments)]
 fn point<M: MagnetTerm, F: InternalState>(
     mer: &Meridian<'_, M, F>,
     radius: f64,
@@ -130,10 +135,17 @@ fn point<M: MagnetTerm, F: InternalState>(
     p: f64,
     xi: &mut [f64],
     guess: f64,
+    exact: bool,
 ) -> Option<Point> {
     mer.field.at(radius, xi);
     let bb = -0.5 * p * radius * a * a;
-    let loc = invert(mer.membrane, a, xi, b, bb, guess)?;
+    let mut loc = invert(mer.membrane, a, xi, b, bb, guess)?;
+    if exact {
+        // The inversion carries the second derivatives by Taylor over its last step (to
+        // O(step), docs/model.md §4): the fold test differentiates the Jacobian, which
+        // wants them exact at the converged stretch.
+        loc.energy = mer.membrane.energy(&loc.stretch(), xi);
+    }
     let e = loc.energy;
     let (sin, cos, l1) = (loc.sin, loc.cos, loc.l1);
     let along = e.d1;
@@ -222,6 +234,19 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         p: f64,
         guess: Option<&[Point]>,
     ) -> Option<Vec<Point>> {
+        self.points_with(basis, u, p, guess, false)
+    }
+
+    /// [`Self::points`], with the energy's derivatives evaluated afresh at every converged
+    /// inversion if `exact` (what the fold test needs).
+    fn points_with(
+        &self,
+        basis: &Basis,
+        u: &[f64],
+        p: f64,
+        guess: Option<&[Point]>,
+        exact: bool,
+    ) -> Option<Vec<Point>> {
         self.count(|s| s.residuals += 1);
         let m = basis.len();
         let mut xi = vec![1.0; self.meridian.field.len()];
@@ -236,6 +261,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                     p,
                     &mut xi,
                     g,
+                    exact,
                 )
             })
             .collect()

@@ -44,7 +44,7 @@ mod stepper;
 mod study;
 mod sweep;
 
-pub use collocation::{Collocation, CollocationStats, Discretisation};
+pub use collocation::{Collocation, CollocationStats, Discretisation, FoldState};
 pub use error::{ErrorKind, SolverError};
 pub use history::{
     History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME, ZONE_NAMES,
@@ -57,7 +57,7 @@ pub use number::{Number, number};
 pub use problem::{
     Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, check_history, curve, curve_until,
     equilibrium, equilibrium_collocated, equilibrium_paper, history, history_from, history_until,
-    limit_point, solve, solve_with_limit,
+    limit_point, limit_point_collocated, solve, solve_with_limit,
 };
 pub use program::Program;
 pub use rk::Stats;

@@ -101,6 +101,10 @@ trait TypedSolver {
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
     fn collocated(&self, problem: &Problem)
     -> Result<(Equilibrium, CollocationStats), SolverError>;
+    fn limit_collocated(
+        &self,
+        problem: &Problem,
+    ) -> Result<(LimitPoint, CollocationStats), SolverError>;
     fn slack_when_flat(&self, problem: &Problem) -> Result<bool, SolverError>;
     fn curve(
         &self,
@@ -195,7 +199,9 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
 
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError> {
         let m = self.membrane(problem);
-        with_shooting(problem, &m, problem.tolerance, |s| s.limit_point())
+        with_shooting(problem, &m, problem.tolerance, |s| {
+            limit_point_by(s, problem.solver)
+        })
     }
 
     fn collocated(
@@ -204,6 +210,24 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
     ) -> Result<(Equilibrium, CollocationStats), SolverError> {
         let m = self.membrane(problem);
         collocated_with(problem, &m)
+    }
+
+    fn limit_collocated(
+        &self,
+        problem: &Problem,
+    ) -> Result<(LimitPoint, CollocationStats), SolverError> {
+        let m = self.membrane(problem);
+        rules::wrinkling_collocated(problem.wrinkling)?;
+        with_shooting(problem, &m, problem.tolerance, |s| {
+            let c = Collocation::new(s.meridian.clone(), s.tol);
+            let (limit, _) = c
+                .limit_point(scan_start(s))
+                .ok_or(SolverError::NoConvergence {
+                    what: "the collocation limit point",
+                    evaluations: c.stats.get().iterations,
+                })?;
+            Ok((limit, c.stats.get()))
+        })
     }
 
     fn curve(
@@ -371,6 +395,15 @@ pub fn limit_point(problem: &Problem) -> Result<LimitPoint, SolverError> {
         .map_err(|e| e.for_state(|| format!("the limit point of the curve{}", problem.setting())))
 }
 
+/// The limit point by collocation's extended system alone, whatever `problem.solver` says,
+/// with its work counters: no fallback to shooting (tests and benchmarks of the
+/// discretisation; [`limit_point`] falls back).
+pub fn limit_point_collocated(
+    problem: &Problem,
+) -> Result<(LimitPoint, CollocationStats), SolverError> {
+    typed(problem).limit_collocated(problem)
+}
+
 /// Runs `f` with the shooting solver of `problem` at t = 0 (ξ ≡ 1) at tolerance `tol`.
 fn with_shooting<M: MagnetTerm, R>(
     problem: &Problem,
@@ -388,6 +421,32 @@ fn with_shooting<M: MagnetTerm, R>(
         tol,
     )?;
     f(&s)
+}
+
+/// Where a scan for the limit point starts, as shooting's does: where the pole is tensile.
+fn scan_start<M: MagnetTerm>(s: &Shooting<'_, M, Unrelaxed>) -> f64 {
+    let k = problem_k(s);
+    let onset = s.tension_onset();
+    if onset > k {
+        onset * (1.0 + 1e-3)
+    } else {
+        onset
+    }
+}
+
+/// The limit point by `solver`: by collocation's extended system where it applies (flagged
+/// wrinkles), shooting's scan otherwise and wherever the extended system does not converge.
+fn limit_point_by<M: MagnetTerm>(
+    s: &Shooting<'_, M, Unrelaxed>,
+    solver: Discretisation,
+) -> Result<LimitPoint, SolverError> {
+    if solver == Discretisation::Collocation {
+        let c = Collocation::new(s.meridian.clone(), s.tol);
+        if let Some((limit, _)) = c.limit_point(scan_start(s)) {
+            return Ok(limit);
+        }
+    }
+    s.limit_point()
 }
 
 /// The load-controlled equilibrium at `p ≥ 0` by `solver`: collocation where it applies
@@ -447,6 +506,12 @@ fn controlled<M: MagnetTerm>(
             if l0 - k < small_strain::NODE_STRAIN && l0 > k && small_strain::slack_when_flat(s) {
                 return small_strain::at_pole_stretch(s, l0, grid);
             }
+            if solver == Discretisation::Collocation {
+                let c = Collocation::new(s.meridian.clone(), s.tol);
+                if let Some(eq) = c.pressure_at(l0, None, grid) {
+                    return Ok(eq);
+                }
+            }
             let p = s.pressure_at(l0, None)?;
             s.state(l0, p, grid)
         }
@@ -504,7 +569,7 @@ fn solve_at<M: MagnetTerm>(
     grid: &[f64],
 ) -> Result<(Equilibrium, LimitPoint, Stats), SolverError> {
     with_shooting(problem, m, tol, |s| {
-        let limit = s.limit_point()?;
+        let limit = limit_point_by(s, problem.solver)?;
         let eq = controlled(s, problem.solver, problem.control, Some(&limit), None, grid)?;
         Ok((eq, limit, s.stats.get()))
     })

@@ -64,6 +64,28 @@ impl Lu {
         }
         x
     }
+
+    /// Solves Aᵀ x = b, returning x: with P A = L U, Uᵀ Lᵀ (P x) = b (the adjoint solves of
+    /// the bordered fold test, docs/model.md §4).
+    pub fn solve_transposed(&self, b: &[f64]) -> Vec<f64> {
+        let m = self.m;
+        let mut z = b.to_vec();
+        // Uᵀ y = b: column i of U is row i of Uᵀ.
+        for i in 0..m {
+            let s: f64 = (0..i).map(|k| self.a[k * m + i] * z[k]).sum();
+            z[i] = (z[i] - s) / self.a[i * m + i];
+        }
+        // Lᵀ z = y, unit diagonal.
+        for i in (0..m).rev() {
+            let s: f64 = (i + 1..m).map(|k| self.a[k * m + i] * z[k]).sum();
+            z[i] -= s;
+        }
+        let mut x = vec![0.0; m];
+        for (i, &p) in self.perm.iter().enumerate() {
+            x[p] = z[i];
+        }
+        x
+    }
 }
 
 #[cfg(test)]
@@ -78,9 +100,17 @@ mod tests {
         let b: Vec<f64> = (0..3)
             .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
             .collect();
-        let got = Lu::new(a, 3).unwrap().solve(&b);
+        let got = Lu::new(a.clone(), 3).unwrap().solve(&b);
         for (g, w) in got.iter().zip(&x) {
             assert!((g - w).abs() < 1e-14, "{got:?}");
+        }
+        // The transposed system with the same factors.
+        let bt: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[j * 3 + i] * x[j]).sum())
+            .collect();
+        let got = Lu::new(a.clone(), 3).unwrap().solve_transposed(&bt);
+        for (g, w) in got.iter().zip(&x) {
+            assert!((g - w).abs() < 1e-14, "transposed {got:?}");
         }
         assert!(Lu::new(vec![1.0, 2.0, 2.0, 4.0], 2).is_none());
     }
