@@ -3,6 +3,7 @@
 //! ```sh
 //! cargo build --release -p hmem-solver --example profile
 //! valgrind --tool=callgrind target/release/examples/profile creep    # P = 0.9 to t* = 40, tol 1e-4
+//! valgrind --tool=callgrind target/release/examples/profile creep 1.0 collocation 1e-6
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium  # 100 × (P = 0.6, qu2024 κ = 0.1, tol 1e-6)
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! valgrind --tool=callgrind target/release/examples/profile wrinkled relaxed  # 100 × (P = 0.6, qu2024 κ = 1.3)
@@ -19,28 +20,38 @@ use hmem_solver::{
     Control, Discretisation, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history,
 };
 
-fn creep() -> Result<f64, Box<dyn std::error::Error>> {
+/// The creep history at pressure `p` to t* = 40 (P = 1.0 loses equilibrium at t_c = 12.75):
+/// the final pole height, or t_c.
+fn creep(
+    p: f64,
+    solver: Discretisation,
+    tolerance: f64,
+) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
         wrinkling: Default::default(),
-        solver: Default::default(),
+        solver,
         prestretch: 1.0,
-        control: Control::Pressure(0.9),
+        control: Control::Pressure(p),
         material: Material::with_branches(vec![MaxwellBranch {
             fraction: 0.5,
             relaxation_time: 1.0,
         }])?,
         magnet: None,
-        tolerance: 1e-4,
+        tolerance,
         output_points: 21,
     };
     let spec = HistorySpec {
         end: 40.0,
         outputs: vec![40.0],
-        pressure: Program::constant(0.9),
+        pressure: Program::constant(p),
         coupling: None,
         method: Method::Adaptive,
     };
     let h = history(&problem, &spec, &mut |_| {})?;
+    if let Some(i) = &h.instability {
+        println!("instability at t_c = {:.15}", i.time);
+    }
+    println!("equilibria {}, steps {}", h.stats.equilibria, h.stats.steps);
     Ok(h.final_point().map_or(f64::NAN, |p| p.pole_height))
 }
 
@@ -98,19 +109,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     // `equilibrium [MODEL [FIBRE]]`: qu2024 by default, coupling 0.1.
-    let model = match args.get(1) {
+    let model = match args.get(1).filter(|_| which != "creep") {
         Some(name) => MagnetModel::from_name(name).ok_or(format!("unknown model `{name}`"))?,
         None => MagnetModel::Qu2024,
     };
-    let fibre = match args.get(2) {
+    let fibre = match args.get(2).filter(|_| which != "creep") {
         Some(name) => Fibre::from_name(name).ok_or(format!("unknown fibre `{name}`"))?,
         None => Fibre::Free,
     };
-    let solver = match args.get(3) {
+    let solver = match args.get(3).filter(|_| which != "creep") {
         Some(name) => Discretisation::from_name(name).ok_or(format!("unknown solver `{name}`"))?,
         None => Discretisation::Shooting,
     };
-    let tolerance: f64 = match args.get(4) {
+    let tolerance: f64 = match args.get(4).filter(|_| which != "creep") {
         Some(t) => t.parse()?,
         None => 1e-6,
     };
@@ -120,7 +131,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fibre,
     };
     let height = match which.as_str() {
-        "creep" => creep()?,
+        // `creep [P [SOLVER [TOL]]]`: P = 0.9, shooting, 1e-4 by default.
+        "creep" => {
+            let p: f64 = args.get(1).map_or(Ok(0.9), |a| a.parse())?;
+            let solver = match args.get(2) {
+                Some(name) => {
+                    Discretisation::from_name(name).ok_or(format!("unknown solver `{name}`"))?
+                }
+                None => Discretisation::Shooting,
+            };
+            let tol: f64 = args.get(3).map_or(Ok(1e-4), |a| a.parse())?;
+            creep(p, solver, tol)?
+        }
         "equilibrium" => {
             let h = one_equilibrium(magnet, Wrinkling::Flagged, solver, tolerance)?;
             let reference = one_reference(magnet)?;

@@ -18,12 +18,13 @@
 //! polynomial loses its spectral accuracy; such scenes shoot (see [`Discretisation`]).
 
 mod basis;
+mod chord;
 mod fold;
 mod lu;
 
 use std::cell::Cell;
 
-use hmem_physics::{MagnetTerm, Stretch, Wrinkling};
+use hmem_physics::{MagnetTerm, Membrane, Stretch, Wrinkling};
 
 use crate::internal::InternalState;
 use crate::inversion::{Local, invert};
@@ -33,6 +34,8 @@ use crate::sphere;
 use basis::{Basis, antiderivative, clenshaw, integral};
 use lu::Lu;
 
+pub(crate) use chord::Chord;
+pub use chord::ChordStats;
 pub use fold::FoldState;
 
 /// How the meridian equations are discretised (scene key `solver`, docs/scene.md).
@@ -525,12 +528,41 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         out
     }
 
+    /// Whether the internal field carries a dashpot shear (the free fibre of a rotating
+    /// magnet, docs/model.md §3) that is not zero at some node of `basis`.
+    fn sheared(&self, basis: &Basis) -> bool {
+        let per_branch = Membrane::<M>::per_branch();
+        let field = self.meridian.field;
+        if per_branch != 3 || field.is_empty() {
+            return false;
+        }
+        let mut xi = vec![0.0; field.len()];
+        basis.radius.iter().any(|&r| {
+            field.at(r, &mut xi);
+            xi.iter().skip(2).step_by(3).any(|s| *s != 0.0)
+        })
+    }
+
     /// The equilibrium of a converged solution: pole height and volume by quadrature, fields
     /// on `grid` by interpolation of a and b and a fresh inversion.
     fn state(&self, sol: &Solution, p: f64, grid: &[f64]) -> Option<Equilibrium> {
         let basis = &sol.basis;
         let m = basis.len();
-        let slope: Vec<f64> = sol.points.iter().map(|q| q.slope).collect();
+        let mut slope: Vec<f64> = sol.points.iter().map(|q| q.slope).collect();
+        if self.sheared(basis) {
+            // A dashpot shear s (odd in R) turns the pole's meridian through its torque, by
+            // ds/dR, which the pole value of z'/R from ∂φ/∂B leaves out: the pole value is
+            // then that of the interpolant of degree n − 1 through the other nodes,
+            // Σ_{j≥1} w_j f_j / Σ_{j≥1} w_j with the Lobatto weights w_j (barycentric
+            // weights without the pole node: w_j (s_j − s_0)).
+            let (mut num, mut den) = (0.0, 0.0);
+            for (j, f) in slope.iter().enumerate().skip(1) {
+                let w = if j % 2 == 0 { 1.0 } else { -1.0 } * if j == m - 1 { 0.5 } else { 1.0 };
+                num += w * f;
+                den += w;
+            }
+            slope[0] = num / den;
+        }
         // z(R) − z(0) = ∫ z' dR = ½ ∫₀^s (z'/R) ds; the antiderivative in x = 2s − 1 is twice
         // the one in s.
         let z_coeffs = antiderivative(&basis.nodes.coefficients(&slope));

@@ -24,10 +24,11 @@ mod fold_watch;
 mod ramp;
 mod stiff;
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
+use crate::collocation::{Chord, ChordStats, Collocation, Discretisation, FoldState};
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
 use crate::internal::{InternalState, unrelaxed_at};
@@ -77,6 +78,14 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     /// Right-hand-side evaluations of every shot the history took (stages, observations,
     /// limit points and fold searches).
     rhs_evals: Cell<usize>,
+    /// How the stage equilibria and folds are discretised (collocation where it applies,
+    /// shooting where it does not converge).
+    solver: Discretisation,
+    /// What the collocated stages keep from one to the next (factorised Jacobian, recent
+    /// solutions), and their work.
+    chord: RefCell<(Option<Chord>, ChordStats)>,
+    /// The last collocated fold, where the next fold's extended system starts.
+    fold_state: RefCell<Option<FoldState>>,
 }
 
 /// One stage: the equilibrium under given ξ, its stretches and its creep rate at the nodes.
@@ -130,7 +139,67 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             integrator: Integrator::Automatic,
             initial: None,
             rhs_evals: Cell::default(),
+            solver: Discretisation::Shooting,
+            chord: RefCell::new((None, ChordStats::default())),
+            fold_state: RefCell::new(None),
         }
+    }
+
+    /// The same method with its equilibria and folds discretised by `solver`.
+    pub(crate) fn with_solver(mut self, solver: Discretisation) -> Self {
+        self.solver = solver;
+        self
+    }
+
+    /// The work of the collocated stages so far.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) fn chord_stats(&self) -> ChordStats {
+        self.chord.borrow().1
+    }
+
+    /// The equilibrium at time `t` and pressure `p` by collocation (chord Newton on the
+    /// kept factorisation), fields on `grid`; `None` if collocation does not apply or does
+    /// not converge (the caller then shoots).
+    fn collocated(
+        &self,
+        s: &Shooting<'_, M, NodalField<'_>>,
+        t: f64,
+        p: f64,
+        grid: &[f64],
+    ) -> Option<Equilibrium> {
+        if self.solver != Discretisation::Collocation {
+            return None;
+        }
+        let c = Collocation::new(s.meridian.clone(), s.tol);
+        let mut kept = self.chord.borrow_mut();
+        let (chord, stats) = &mut *kept;
+        c.stage_equilibrium(p, t, chord, stats, grid)
+    }
+
+    /// The limit point of the branch under the current ξ by collocation: the extended
+    /// system from the last fold, else its scan from the stable pole stretch `stable`;
+    /// `None` if collocation does not apply or converge (the caller then shoots).
+    fn collocated_fold(
+        &self,
+        s: &Shooting<'_, M, NodalField<'_>>,
+        stable: Option<f64>,
+        grid: Option<&[f64]>,
+    ) -> Option<(LimitPoint, Option<Equilibrium>)> {
+        if self.solver != Discretisation::Collocation {
+            return None;
+        }
+        let c = Collocation::new(s.meridian.clone(), s.tol);
+        let kept = self.fold_state.borrow().clone();
+        let found = kept
+            .and_then(|f| c.limit_point_near(&f))
+            .or_else(|| c.limit_point(stable.unwrap_or(self.problem.prestretch)));
+        let (limit, fold) = found?;
+        let eq = match grid {
+            Some(g) => Some(c.fold_equilibrium(&fold, g)?),
+            None => None,
+        };
+        *self.fold_state.borrow_mut() = Some(fold);
+        Some((limit, eq))
     }
 
     /// The same method starting from a t = 0 state and limit point solved already (the
@@ -220,7 +289,10 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stats.equilibria += 1;
         self.with_shooting(t, nodes, xi, |m, _, s| {
             let p = self.problem.pressure(t);
-            let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
+            let eq = match self.collocated(s, t, p, &nodes.radius) {
+                Some(eq) => eq,
+                None => s.equilibrium_at(p, None, hint, &nodes.radius)?,
+            };
             let l0 = eq.pole_stretch;
             let f = &eq.fields;
             if f.radius.len() != nodes.len() {
@@ -264,8 +336,14 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
     ) -> Result<(Equilibrium, LimitPoint, f64), SolverError> {
         self.with_shooting(t, nodes, xi, |m, field, s| {
             let p = self.problem.pressure(t);
-            let eq = s.state(l0, p, self.grid)?;
-            let limit = s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?;
+            let eq = match self.collocated(s, t, p, self.grid) {
+                Some(eq) => eq,
+                None => s.state(l0, p, self.grid)?,
+            };
+            let limit = match self.collocated_fold(s, Some(l0), None) {
+                Some((limit, _)) => limit,
+                None => s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?,
+            };
             self.last_fold.set(Some(limit));
             // The least dissipation over the output grid, with ξ interpolated there.
             let f = &eq.fields;
@@ -291,6 +369,9 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stable: Option<f64>,
     ) -> Result<(Equilibrium, LimitPoint), SolverError> {
         self.with_shooting(t, nodes, xi, |_, _, s| {
+            if let Some((limit, Some(eq))) = self.collocated_fold(s, stable, Some(self.grid)) {
+                return Ok((eq, limit));
+            }
             let limit = s.limit_point_tracked(near, stable, &self.fold_jacobian)?;
             Ok((
                 s.state(limit.pole_stretch, limit.pressure, self.grid)?,

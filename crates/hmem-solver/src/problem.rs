@@ -305,6 +305,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
             &grid,
         )
         .with_initial(initial.map(|r| (&r.equilibrium, &r.limit)))
+        .with_solver(problem.solver)
         .run(progress)
     }
 }

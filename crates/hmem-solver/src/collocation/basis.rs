@@ -7,6 +7,7 @@
 use crate::radial::Nodes;
 
 /// `n + 1` nodes in s, their radii, and d/ds on them.
+#[derive(Clone)]
 pub(crate) struct Basis {
     /// Degree n (the number of nodes is n + 1).
     pub n: usize,

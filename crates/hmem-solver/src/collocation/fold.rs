@@ -440,6 +440,19 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         self.limit_of(fold)
     }
 
+    /// The fold state `fold` (of this problem) with fields on `grid`.
+    pub fn fold_equilibrium(&self, fold: &FoldState, grid: &[f64]) -> Option<Equilibrium> {
+        let basis = Basis::new(fold.degree);
+        let points = self.points(&basis, &fold.u, fold.p, None)?;
+        let sol = Solution {
+            basis,
+            u: fold.u.clone(),
+            points,
+            dl0_dp: f64::INFINITY,
+        };
+        self.state(&sol, fold.p, grid)
+    }
+
     /// The limit point and kept fold state of a converged fold; `None` unless the fold is a
     /// maximum of P(λ0) on the inflated side (λ0 > k, P > 0).
     fn limit_of(&self, f: CurveSolution) -> Option<(LimitPoint, FoldState)> {

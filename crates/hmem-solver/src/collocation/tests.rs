@@ -167,3 +167,53 @@ fn error_falls_geometrically_with_the_degree() {
         }
     }
 }
+
+/// A creeping field with a dashpot shear (free fibre of a rotating magnet, docs/model.md §3)
+/// on the nodes of a history: collocation against shooting at 1e-10, pole height, volume and
+/// the stretches at the nodes. The shear's torque turns the pole's meridian (z'/R there is
+/// not the value from ∂φ/∂B alone: that one was 3.5e-6 off).
+#[test]
+fn a_sheared_dashpot_field_agrees_with_shooting() {
+    use crate::radial::{NodalField, Nodes};
+    let visc = Material::with_branches(vec![MaxwellBranch {
+        fraction: 0.5,
+        relaxation_time: 1.0,
+    }])
+    .unwrap();
+    for m in [Zhao2019Free { m: 0.1 }, Zhao2019Free { m: -0.2 }] {
+        let m = Membrane::new(visc.clone(), m);
+        let nodes = Nodes::new(12);
+        let mut values = Vec::new();
+        for &r in &nodes.radius {
+            values.extend_from_slice(&[1.03 - 0.01 * r * r, 1.03 - 0.02 * r * r, 0.01 * r * r]);
+        }
+        let field = NodalField {
+            nodes: &nodes,
+            values: &values,
+            width: 3,
+            per_branch: 3,
+        };
+        let mer = Meridian {
+            membrane: &m,
+            field: &field,
+            prestretch: 1.0,
+        };
+        let s = Shooting::new(mer.clone(), 1e-10).unwrap();
+        let shot = s.equilibrium_at(0.8, None, None, &nodes.radius).unwrap();
+        let c = Collocation::new(mer, 1e-10);
+        let col = c.equilibrium_at(0.8, None, None, &nodes.radius).unwrap();
+        let close = |what: &str, a: f64, b: f64| {
+            assert!(
+                (a - b).abs() <= 1e-10 * b.abs().max(1.0),
+                "{what}: {a} vs {b}"
+            );
+        };
+        close("pole height", col.pole_height, shot.pole_height);
+        close("volume", col.volume, shot.volume);
+        for j in 0..nodes.len() {
+            close("λ1", col.fields.lambda1[j], shot.fields.lambda1[j]);
+            close("φ", col.fields.phi[j], shot.fields.phi[j]);
+            close("z", col.fields.z[j], shot.fields.z[j]);
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! The stage equilibria of a history by collocation (docs/model.md §5, "Histories on
+//! collocation"): the dashpot stretches enter the residual through the internal field the
+//! collocation is built on (interpolated at its nodes), and each stage is solved by chord
+//! Newton on the factorised Jacobian kept from an earlier stage, started from the
+//! extrapolation in time of the last stages' solutions. The Jacobian is factorised afresh
+//! when the chord iteration contracts poorly, and the whole solve is redone (degree by the
+//! tail) when the kept degree no longer meets the tolerance.
+
+use super::*;
+
+/// What a history keeps from one stage equilibrium to the next: the degree, the last
+/// factorised Jacobian, and the last stages' solutions (time, u), newest last.
+pub(crate) struct Chord {
+    basis: Basis,
+    lu: Lu,
+    recent: Vec<(f64, Vec<f64>)>,
+}
+
+/// Stages kept to extrapolate from (a quadratic in time).
+const RECENT: usize = 3;
+
+/// Chord iterations before the kept factorisation is given up for a fresh one.
+const MAX_CHORD: usize = 8;
+
+/// A contraction rate ‖step_{k+1}‖/‖step_k‖ above which the Jacobian is factorised afresh.
+const POOR_RATE: f64 = 0.25;
+
+/// Work counters of the stage equilibria of a history.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ChordStats {
+    /// Stages solved by the chord iteration.
+    pub stages: usize,
+    /// Chord iterations (each one residual and one solve with the kept factors).
+    pub iterations: usize,
+    /// Fresh factorisations inside the chord iteration.
+    pub refactorisations: usize,
+    /// Fresh solves (degree by the tail; the first, and where the chord did not converge).
+    pub fresh: usize,
+}
+
+impl Chord {
+    /// The prediction at time `t`: the quadratic through the kept stages with distinct
+    /// times (a kept stage at `t` itself is taken as it is).
+    fn predict(&self, t: f64) -> Vec<f64> {
+        if let Some((_, u)) = self.recent.iter().rev().find(|(s, _)| *s == t) {
+            return u.clone();
+        }
+        let mut pts: Vec<&(f64, Vec<f64>)> = Vec::new();
+        for r in self.recent.iter().rev() {
+            if pts.iter().all(|p| p.0 != r.0) {
+                pts.push(r);
+            }
+        }
+        let w = pts[0].1.len();
+        let mut out = vec![0.0; w];
+        for (i, (ti, ui)) in pts.iter().map(|p| (p.0, &p.1)).enumerate() {
+            let mut l = 1.0;
+            for (j, p) in pts.iter().enumerate() {
+                if i != j {
+                    l *= (t - p.0) / (ti - p.0);
+                }
+            }
+            for (o, x) in out.iter_mut().zip(ui) {
+                *o += l * x;
+            }
+        }
+        out
+    }
+
+    /// Keeps the solution `u` of the stage at time `t`.
+    fn keep(&mut self, t: f64, u: Vec<f64>) {
+        self.recent.retain(|(s, _)| *s != t);
+        self.recent.push((t, u));
+        if self.recent.len() > RECENT {
+            self.recent.remove(0);
+        }
+    }
+}
+
+impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
+    /// The stage equilibrium at pressure `p > 0` and time `t` under this collocation's
+    /// internal field, on the stable branch, with fields on `grid`; `chord` is what the
+    /// history keeps between stages (none before the first). `None` if neither the chord
+    /// iteration nor a fresh solve converges to the stable branch (the caller then shoots).
+    pub(crate) fn stage_equilibrium(
+        &self,
+        p: f64,
+        t: f64,
+        chord: &mut Option<Chord>,
+        stats: &mut ChordStats,
+        grid: &[f64],
+    ) -> Option<Equilibrium> {
+        if !(p > 0.0 && p.is_finite() && self.applies()) {
+            return None;
+        }
+        let k = self.meridian.prestretch;
+        if let Some(ch) = chord.as_mut() {
+            let starts = [ch.predict(t), ch.recent.last().map(|r| r.1.clone())?];
+            for u in starts {
+                if let Some(sol) = self.chord_newton(ch, u, p, stats) {
+                    stats.stages += 1;
+                    ch.keep(t, sol.u.clone());
+                    return self.state(&sol, p, grid);
+                }
+            }
+        }
+        stats.fresh += 1;
+        let hint = chord
+            .as_ref()
+            .and_then(|c| c.recent.last())
+            .map(|r| r.1[0])
+            .filter(|l0| *l0 > k);
+        let sol = self.solve(p, None, hint)?;
+        let lu = Lu::new(self.jacobian(&sol.basis, &sol.points), 2 * sol.basis.len())?;
+        let mut kept = Chord {
+            basis: sol.basis.clone(),
+            lu,
+            recent: chord.take().map(|c| c.recent).unwrap_or_default(),
+        };
+        // Solutions of another degree do not predict this one's.
+        kept.recent.retain(|r| r.1.len() == sol.u.len());
+        kept.keep(t, sol.u.clone());
+        *chord = Some(kept);
+        self.state(&sol, p, grid)
+    }
+
+    /// The chord iteration u ← u − J̃⁻¹ F(u) from `u` with the kept factors J̃ (factorised
+    /// afresh once if it contracts poorly); the converged solution if it meets the tail and
+    /// lies on the stable branch.
+    fn chord_newton(
+        &self,
+        ch: &mut Chord,
+        mut u: Vec<f64>,
+        p: f64,
+        stats: &mut ChordStats,
+    ) -> Option<Solution> {
+        let k = self.meridian.prestretch;
+        let norm = |r: &[f64]| r.iter().fold(0.0_f64, |n, x| n.max(x.abs()));
+        // A linearly converging iteration leaves an error rate/(1 − rate) times its last
+        // step: the step must be that much below 1e-3 tol (the bar of Newton's
+        // √(1e-3 tol) with quadratic convergence).
+        let bar = 1e-3 * self.tol;
+        let mut pts = self.points(&ch.basis, &u, p, None)?;
+        let mut last: Option<f64> = None;
+        let mut refactorised = false;
+        for _ in 0..MAX_CHORD {
+            stats.iterations += 1;
+            let res = self.residual(&ch.basis, &u, &pts);
+            let step = ch.lu.solve(&res);
+            let size = norm(&step);
+            let rate = last.map(|l| size / l.max(1e-300));
+            if let Some(r) = rate
+                && r > POOR_RATE
+            {
+                if refactorised {
+                    return None;
+                }
+                // The kept Jacobian is too far from this state's: factorise it afresh.
+                stats.refactorisations += 1;
+                ch.lu = Lu::new(self.jacobian(&ch.basis, &pts), 2 * ch.basis.len())?;
+                refactorised = true;
+                last = None;
+                continue;
+            }
+            u.iter_mut().zip(&step).for_each(|(u, d)| *u -= d);
+            pts = self.points(&ch.basis, &u, p, Some(&pts))?;
+            let r = rate.unwrap_or(POOR_RATE);
+            if size * r / (1.0 - r) <= bar {
+                let mut rp = vec![0.0; u.len()];
+                let m = ch.basis.len();
+                for j in 0..m {
+                    rp[j] = pts[j].f_p[0];
+                    if j > 0 {
+                        rp[m + j] = pts[j].f_p[1];
+                    }
+                }
+                let sol = Solution {
+                    basis: ch.basis.clone(),
+                    dl0_dp: ch.lu.solve(&rp)[0],
+                    u,
+                    points: pts,
+                };
+                let stable = sol.dl0_dp > 0.0 && sol.u[0] > k;
+                return (stable && Self::tail(&sol) <= TAIL * self.tol).then_some(sol);
+            }
+            last = Some(size);
+        }
+        None
+    }
+}
