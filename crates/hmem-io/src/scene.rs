@@ -37,8 +37,9 @@ pub struct Scene {
     /// theory); checked in validation so the error can list them.
     #[serde(default)]
     pub wrinkling: Option<String>,
-    /// `shooting` (default) or `collocation`: how the t = 0 equilibrium under load control is
-    /// discretised (docs/scene.md); checked in validation so the error can list them.
+    /// `shooting` (default) or `collocation`: how the equilibria, the limit point and a
+    /// history's stages are discretised (docs/scene.md); checked in validation so the error
+    /// can list them.
     #[serde(default)]
     pub solver: Option<String>,
 }

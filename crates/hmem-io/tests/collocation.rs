@@ -225,3 +225,62 @@ fn displacement_control_agrees_with_shooting() {
         }
     }
 }
+
+/// The creep histories of the flagged validation scenes with their stages and folds
+/// collocated against the same histories shot: the final row (pole height, volume, limit
+/// pressure) to the scene's tolerance, and the instability time to twice it (each locates t_c
+/// to tol · t_c).
+#[test]
+fn validation_histories_agree_with_shooting() {
+    let mut compared = 0;
+    for file in scenes("validation") {
+        let scene = hmem_io::load_scene(&file).unwrap_or_else(|e| panic!("{e}"));
+        let job = scene.to_job().unwrap_or_else(|e| panic!("{e}"));
+        let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
+        let Some(spec) = &job.history else { continue };
+        if job.problem.wrinkling == Wrinkling::Relaxed {
+            continue;
+        }
+        let run = |solver| {
+            let problem = hmem_solver::Problem {
+                solver,
+                ..job.problem.clone()
+            };
+            hmem_solver::history(&problem, spec, &mut |_| {})
+                .unwrap_or_else(|e| panic!("{name:?} {solver:?}: {e}"))
+        };
+        let (shot, col) = (
+            run(Discretisation::Shooting),
+            run(Discretisation::Collocation),
+        );
+        let tol = job.problem.tolerance;
+        let (s, c) = (shot.final_point().unwrap(), col.final_point().unwrap());
+        for (what, c, s) in [
+            ("pole height", c.pole_height, s.pole_height),
+            ("volume", c.volume, s.volume),
+            (
+                "limit pressure",
+                c.limit_pressure.unwrap_or(0.0),
+                s.limit_pressure.unwrap_or(0.0),
+            ),
+        ] {
+            assert!(
+                (c - s).abs() <= tol * s.abs(),
+                "{name:?} final {what}: collocation {c} vs shooting {s} (tol {tol})"
+            );
+        }
+        match (&shot.instability, &col.instability) {
+            (Some(s), Some(c)) => assert!(
+                (c.time - s.time).abs() <= 2.0 * tol * s.time,
+                "{name:?} t_c: {} vs {}",
+                c.time,
+                s.time
+            ),
+            (None, None) => {}
+            (s, c) => panic!("{name:?}: shooting {s:?}, collocation {c:?}"),
+        }
+        compared += 1;
+    }
+    // Every flagged history scene of the validation set.
+    assert_eq!(compared, 12, "{compared} histories compared");
+}

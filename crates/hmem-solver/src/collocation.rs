@@ -44,9 +44,9 @@ pub enum Discretisation {
     /// Integration from the pole and Newton on the pole stretch (docs/model.md §4).
     #[default]
     Shooting,
-    /// Chebyshev collocation in s = R² for a load-controlled equilibrium with the unrelaxed
-    /// energy; everything else (displacement control, the limit point, relaxed wrinkles,
-    /// histories) shoots.
+    /// Chebyshev collocation in s = R² with the unrelaxed energy: equilibria under either
+    /// control, the limit point, a history's stages and folds; curves and relaxed wrinkles
+    /// shoot.
     Collocation,
 }
 
@@ -376,7 +376,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         [&sol.u[..m], &sol.u[m..]]
             .iter()
             .map(|v| {
-                let c = sol.basis.nodes.coefficients(v);
+                let c = sol.basis.coefficients(v);
                 c[m - 2].abs().max(c[m - 1].abs())
             })
             .fold(0.0, f64::max)
@@ -494,7 +494,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         let m = sol.basis.len();
         let mut worst = 0usize;
         for v in [&sol.u[..m], &sol.u[m..]] {
-            let c = sol.basis.nodes.coefficients(v);
+            let c = sol.basis.coefficients(v);
             let head = c[1].abs().max(c[2].abs()).max(1e-300);
             let tail = c[m - 2].abs().max(c[m - 1].abs()).max(1e-300);
             // |c_j| ≈ head ρ^j between j = 1.5 and n − 0.5.
@@ -565,14 +565,14 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         }
         // z(R) − z(0) = ∫ z' dR = ½ ∫₀^s (z'/R) ds; the antiderivative in x = 2s − 1 is twice
         // the one in s.
-        let z_coeffs = antiderivative(&basis.nodes.coefficients(&slope));
+        let z_coeffs = antiderivative(&basis.coefficients(&slope));
         let z_at = |radius: f64| 0.25 * clenshaw(&z_coeffs, 2.0 * radius * radius - 1.0);
         let pole_height = -z_at(1.0);
         // V = −π ∫ r² z' dR = −(π/2) ∫₀¹ a² s (z'/R) ds.
         let integrand: Vec<f64> = (0..m)
             .map(|j| sol.u[j] * sol.u[j] * basis.s[j] * slope[j])
             .collect();
-        let volume = -0.5 * std::f64::consts::PI * integral(&basis.nodes.coefficients(&integrand));
+        let volume = -0.5 * std::f64::consts::PI * integral(&basis.coefficients(&integrand));
         let l0 = sol.u[0];
         let mut both = Vec::with_capacity(2 * m);
         for j in 0..m {

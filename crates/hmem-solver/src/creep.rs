@@ -173,7 +173,11 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         let c = Collocation::new(s.meridian.clone(), s.tol);
         let mut kept = self.chord.borrow_mut();
         let (chord, stats) = &mut *kept;
-        c.stage_equilibrium(p, t, chord, stats, grid)
+        let eq = c.stage_equilibrium(p, t, chord, stats, grid);
+        if eq.is_none() {
+            stats.shot += 1;
+        }
+        eq
     }
 
     /// The limit point of the branch under the current ξ by collocation: the extended
@@ -190,10 +194,23 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
         let kept = self.fold_state.borrow().clone();
-        let found = kept
-            .and_then(|f| c.limit_point_near(&f))
-            .or_else(|| c.limit_point(stable.unwrap_or(self.problem.prestretch)));
-        let (limit, fold) = found?;
+        let count = |f: fn(&mut ChordStats)| f(&mut self.chord.borrow_mut().1);
+        let near = kept.and_then(|f| c.limit_point_near(&f));
+        let was_near = near.is_some();
+        let found = match near {
+            Some(n) => {
+                count(|s| s.folds_near += 1);
+                Some(n)
+            }
+            None => c.limit_point(stable.unwrap_or(self.problem.prestretch)),
+        };
+        let Some((limit, fold)) = found else {
+            count(|s| s.folds_shot += 1);
+            return None;
+        };
+        if !was_near {
+            count(|s| s.folds_scanned += 1);
+        }
         let eq = match grid {
             Some(g) => Some(c.fold_equilibrium(&fold, g)?),
             None => None,
@@ -291,7 +308,19 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             let p = self.problem.pressure(t);
             let eq = match self.collocated(s, t, p, &nodes.radius) {
                 Some(eq) => eq,
-                None => s.equilibrium_at(p, None, hint, &nodes.radius)?,
+                None => {
+                    // Past the fold there is no stable state: the fold of this ξ by the
+                    // extended system says so at once, where shooting would bracket.
+                    if let Some((limit, _)) = self.collocated_fold(s, hint, None)
+                        && p > limit.pressure * (1.0 + s.tol)
+                    {
+                        return Err(SolverError::AboveLimitPressure {
+                            pressure: p,
+                            limit_pressure: limit.pressure,
+                        });
+                    }
+                    s.equilibrium_at(p, None, hint, &nodes.radius)?
+                }
             };
             let l0 = eq.pole_stretch;
             let f = &eq.fields;
@@ -845,3 +874,6 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         1e-3 * self.method.tol.powf(2.0 / 3.0) * self.t.max(tau)
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -49,8 +49,9 @@ pub struct Problem {
     /// Whether a compressive stress is flagged or relaxed by tension-field theory
     /// (docs/model.md §6).
     pub wrinkling: Wrinkling,
-    /// How the meridian equations are discretised: collocation applies to a load-controlled
-    /// equilibrium with flagged wrinkles, everything else shoots (docs/model.md §4).
+    /// How the meridian equations are discretised: collocation applies to equilibria under
+    /// either control, the limit point and a history's stages with flagged wrinkles; curves
+    /// and relaxed wrinkles shoot (docs/model.md §4, §5).
     pub solver: Discretisation,
 }
 

@@ -51,7 +51,14 @@ fn agree(name: &str, problem: &Problem, spec: &HistorySpec) -> (History, History
         );
     };
     match (&shot.instability, &col.instability) {
-        (Some(s), Some(c)) => close("t_c", c.time, s.time),
+        // Each locates t_c by Brent's method to tol · t_c (`creep/fold_watch.rs`), so they
+        // agree to twice that.
+        (Some(s), Some(c)) => assert!(
+            (c.time - s.time).abs() <= 2.0 * tol * s.time,
+            "{name} t_c: collocation {} vs shooting {} (tol {tol})",
+            c.time,
+            s.time
+        ),
         (None, None) => {}
         (s, c) => panic!("{name}: shooting {s:?}, collocation {c:?}"),
     }

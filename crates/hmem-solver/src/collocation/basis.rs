@@ -17,6 +17,10 @@ pub(crate) struct Basis {
     /// minus the row sum, so that constants differentiate to zero exactly).
     pub diff: Vec<f64>,
     pub nodes: Nodes,
+    /// The map from nodal values to Chebyshev coefficients, row-major (n + 1)² (the cosine
+    /// sum of [`Nodes::coefficients`], tabulated: the tail test and the quadratures of every
+    /// solve use it).
+    transform: Vec<f64>,
 }
 
 impl Basis {
@@ -45,13 +49,36 @@ impl Basis {
             }
             diff[i * m + i] = -sum;
         }
+        // c_k = (2 or 1)/n Σ_j w_j (−1)^k cos(kjπ/n) f_j (node j at x = −cos(jπ/n)).
+        let mut transform = vec![0.0; m * m];
+        for k in 0..m {
+            let scale = if k == 0 || k == n { 1.0 } else { 2.0 } / n as f64;
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            for j in 0..m {
+                let w = if j == 0 || j == n { 0.5 } else { 1.0 };
+                transform[k * m + j] =
+                    scale * sign * w * (k as f64 * j as f64 * pi / n as f64).cos();
+            }
+        }
         Self {
             n,
             radius: s.iter().map(|s| s.sqrt()).collect(),
             s,
             diff,
             nodes: Nodes::new(n),
+            transform,
         }
+    }
+
+    /// The Chebyshev coefficients (in x = 2s − 1) of nodal values `v`.
+    pub fn coefficients(&self, v: &[f64]) -> Vec<f64> {
+        let m = self.len();
+        (0..m)
+            .map(|k| {
+                let row = &self.transform[k * m..(k + 1) * m];
+                row.iter().zip(v).map(|(t, x)| t * x).sum()
+            })
+            .collect()
     }
 
     pub fn len(&self) -> usize {
@@ -122,6 +149,10 @@ mod tests {
             assert!((d - df(b.s[i])).abs() < 1e-12, "{i}: {d}");
         }
         let c = b.nodes.coefficients(&vals);
+        let tabulated = b.coefficients(&vals);
+        for (x, y) in c.iter().zip(&tabulated) {
+            assert!((x - y).abs() < 1e-14, "{c:?} {tabulated:?}");
+        }
         // ∫₀¹ f = 1 + 1 − 3/4.
         assert!((integral(&c) - 1.25).abs() < 1e-14);
         let anti = antiderivative(&c);

@@ -14,6 +14,8 @@ pub(crate) struct Chord {
     basis: Basis,
     lu: Lu,
     recent: Vec<(f64, Vec<f64>)>,
+    /// The last contraction rate measured, the estimate for a stage's first iteration.
+    rate: f64,
 }
 
 /// Stages kept to extrapolate from (a quadratic in time).
@@ -22,8 +24,10 @@ const RECENT: usize = 3;
 /// Chord iterations before the kept factorisation is given up for a fresh one.
 const MAX_CHORD: usize = 8;
 
-/// A contraction rate ‖step_{k+1}‖/‖step_k‖ above which the Jacobian is factorised afresh.
-const POOR_RATE: f64 = 0.25;
+/// A contraction rate ‖step_{k+1}‖/‖step_k‖ above which the Jacobian is factorised afresh
+/// (a factorisation costs less than a residual at these sizes: 2(n + 1) ≈ 20 unknowns
+/// against n + 1 local inversions).
+const POOR_RATE: f64 = 0.1;
 
 /// Work counters of the stage equilibria of a history.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -34,8 +38,16 @@ pub struct ChordStats {
     pub iterations: usize,
     /// Fresh factorisations inside the chord iteration.
     pub refactorisations: usize,
-    /// Fresh solves (degree by the tail; the first, and where the chord did not converge).
+    /// Stages solved by Newton from the prediction where the chord did not converge.
+    pub newton: usize,
+    /// Fresh solves (degree by the tail; the first, and where Newton did not converge).
     pub fresh: usize,
+    /// Stages collocation did not solve (they shot).
+    pub shot: usize,
+    /// Folds by the extended system from the last fold, by its scan, and shot.
+    pub folds_near: usize,
+    pub folds_scanned: usize,
+    pub folds_shot: usize,
 }
 
 impl Chord {
@@ -96,12 +108,25 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         let k = self.meridian.prestretch;
         if let Some(ch) = chord.as_mut() {
             let starts = [ch.predict(t), ch.recent.last().map(|r| r.1.clone())?];
-            for u in starts {
-                if let Some(sol) = self.chord_newton(ch, u, p, stats) {
+            for u in &starts {
+                if let Some(sol) = self.chord_newton(ch, u.clone(), p, stats) {
                     stats.stages += 1;
                     ch.keep(t, sol.u.clone());
                     return self.state(&sol, p, grid);
                 }
+            }
+            // Close to a fold the chord may not contract: Newton from the prediction (a
+            // cap would be far from the stable state there).
+            stats.newton += 1;
+            let stable =
+                |s: &Solution| s.dl0_dp > 0.0 && s.u[0] > k && Self::tail(s) <= TAIL * self.tol;
+            if let Some(sol) = self
+                .newton(ch.basis.clone(), starts[0].clone(), p)
+                .filter(stable)
+            {
+                ch.lu = Lu::new(self.jacobian(&sol.basis, &sol.points), 2 * sol.basis.len())?;
+                ch.keep(t, sol.u.clone());
+                return self.state(&sol, p, grid);
             }
         }
         stats.fresh += 1;
@@ -116,6 +141,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             basis: sol.basis.clone(),
             lu,
             recent: chord.take().map(|c| c.recent).unwrap_or_default(),
+            rate: POOR_RATE,
         };
         // Solutions of another degree do not predict this one's.
         kept.recent.retain(|r| r.1.len() == sol.u.len());
@@ -137,15 +163,15 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         let k = self.meridian.prestretch;
         let norm = |r: &[f64]| r.iter().fold(0.0_f64, |n, x| n.max(x.abs()));
         // A linearly converging iteration leaves an error rate/(1 − rate) times its last
-        // step: the step must be that much below 1e-3 tol (the bar of Newton's
-        // √(1e-3 tol) with quadratic convergence).
-        let bar = 1e-3 * self.tol;
+        // step: that must be below 1e-2 tol (the solution's own error is at most a tenth of
+        // the tolerance, and the stages' tolerance a tenth of the history's).
+        let bar = 1e-2 * self.tol;
         let mut pts = self.points(&ch.basis, &u, p, None)?;
         let mut last: Option<f64> = None;
         let mut refactorised = false;
+        let mut res = self.residual(&ch.basis, &u, &pts);
         for _ in 0..MAX_CHORD {
             stats.iterations += 1;
-            let res = self.residual(&ch.basis, &u, &pts);
             let step = ch.lu.solve(&res);
             let size = norm(&step);
             let rate = last.map(|l| size / l.max(1e-300));
@@ -164,7 +190,11 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             }
             u.iter_mut().zip(&step).for_each(|(u, d)| *u -= d);
             pts = self.points(&ch.basis, &u, p, Some(&pts))?;
-            let r = rate.unwrap_or(POOR_RATE);
+            res = self.residual(&ch.basis, &u, &pts);
+            let r = rate.unwrap_or(ch.rate);
+            if rate.is_some() {
+                ch.rate = r;
+            }
             if size * r / (1.0 - r) <= bar {
                 let mut rp = vec![0.0; u.len()];
                 let m = ch.basis.len();

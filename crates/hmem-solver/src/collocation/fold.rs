@@ -22,8 +22,6 @@ pub(super) struct CurveSolution {
     pub dp_dl0: f64,
     /// du/dλ0 along the curve (at the fold: the null vector of J, normalised).
     pub tangent: Vec<f64>,
-    /// The borders of the fold test (at the fold: its adjoint null vector, normalised).
-    pub border: Vec<f64>,
 }
 
 /// The fold of a collocation solve, kept to start the next fold search from (a creep
@@ -34,7 +32,6 @@ pub struct FoldState {
     u: Vec<f64>,
     p: f64,
     tangent: Vec<f64>,
-    border: Vec<f64>,
 }
 
 /// The max norm.
@@ -135,7 +132,6 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             (u, p, pts, res) = (nu, np, npts, nr);
             if t == 1.0 && size <= done {
                 let x = lu.solve(&last_unit(w));
-                let border = normalised(&Self::pressure_column(&pts));
                 return Some(CurveSolution {
                     sol: Solution {
                         basis,
@@ -146,7 +142,6 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
                     p,
                     dp_dl0: x[w],
                     tangent: x[..w].to_vec(),
-                    border,
                 });
             }
         }
@@ -156,6 +151,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
     /// The fold test at (u, P): g of the bordered system [J b; cᵀ 0][v; g] = [0; 1] with b =
     /// `border`, c = `tangent`, the null vectors v and w (adjoint), and the gradient
     /// (g_u, g_P).
+    /// Also returns the factorised bordered matrix.
     #[allow(clippy::type_complexity)]
     fn fold_test(
         &self,
@@ -165,7 +161,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         pts: &[Point],
         border: &[f64],
         tangent: &[f64],
-    ) -> Option<(f64, Vec<f64>, Vec<f64>, Vec<f64>, f64)> {
+    ) -> Option<(f64, Vec<f64>, Vec<f64>, Vec<f64>, f64, Lu)> {
         let w = 2 * basis.len();
         let jac = self.jacobian(basis, pts);
         let lu = Lu::new(bordered(&jac, w, border, tangent, 0.0), w + 1)?;
@@ -197,18 +193,21 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         let g_p = -(0..w)
             .map(|r| adj[r] * (cp[r] - cm[r]) / (2.0 * h))
             .sum::<f64>();
-        Some((g, v.to_vec(), adj.to_vec(), g_u, g_p))
+        Some((g, v.to_vec(), adj.to_vec(), g_u, g_p, lu))
     }
 
     /// Newton on the minimally extended system F(u, P) = 0, g(u, P) = 0 at one degree from
-    /// (u, P) with the borders `border` (≈ the adjoint null vector; F_P serves) and `tangent`
-    /// (≈ the null vector; the curve's tangent serves), renewed from v and w at every step.
+    /// (u, P), the fold test bordered by b = F_P (not in range J at a fold) and c =
+    /// `tangent` (≈ the null vector; the curve's tangent serves), renewed from v at every
+    /// step. With b = F_P one factorisation of M = [J F_P; cᵀ 0] serves the test, its
+    /// adjoint and the step: the solutions of J Δu + F_P ΔP = −F are (Δu, ΔP) = (α, a) +
+    /// ζ (v, g) with M (α, a) = (−F, 0) and M (v, g) = (0, 1), and the fold row fixes
+    /// ζ = −(g + g_u α + g_P a)/(g_u v + g_P g).
     fn newton_fold(
         &self,
         basis: Basis,
         mut u: Vec<f64>,
         mut p: f64,
-        mut border: Vec<f64>,
         mut tangent: Vec<f64>,
     ) -> Option<CurveSolution> {
         let w = 2 * basis.len();
@@ -217,13 +216,23 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         for _ in 0..MAX_ITERATIONS {
             self.count(|s| s.iterations += 1);
             let res = self.residual(&basis, &u, &pts);
-            let (g, v, adj, g_u, g_p) = self.fold_test(&basis, &u, p, &pts, &border, &tangent)?;
-            let jac = self.jacobian(&basis, &pts);
             let col = Self::pressure_column(&pts);
-            let lu = Lu::new(bordered(&jac, w, &col, &g_u, g_p), w + 1)?;
-            let mut rhs = res;
-            rhs.push(g);
-            let step: Vec<f64> = lu.solve(&rhs).into_iter().map(|x| -x).collect();
+            let (g, v, _, g_u, g_p, lu) = self.fold_test(&basis, &u, p, &pts, &col, &tangent)?;
+            let mut rhs: Vec<f64> = res.iter().map(|r| -r).collect();
+            rhs.push(0.0);
+            let alpha = lu.solve(&rhs);
+            let dot = |x: &[f64]| -> f64 { g_u.iter().zip(x).map(|(a, b)| a * b).sum() };
+            let den = dot(&v) + g_p * g;
+            if !(den != 0.0 && den.is_finite()) {
+                return None;
+            }
+            let zeta = -(g + dot(&alpha[..w]) + g_p * alpha[w]) / den;
+            let mut step: Vec<f64> = alpha[..w]
+                .iter()
+                .zip(&v)
+                .map(|(a, v)| a + zeta * v)
+                .collect();
+            step.push(alpha[w] + zeta * g);
             let size = norm(&step);
             // A step that leaves the tensile domain is halved (the extended system has no
             // merit function to backtrack on; near its root the full step is taken).
@@ -243,7 +252,6 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             let (nu, np, npts) = next?;
             (u, p, pts) = (nu, np, npts);
             tangent = normalised(&v);
-            border = normalised(&adj);
             if t == 1.0 && size <= done {
                 return Some(CurveSolution {
                     sol: Solution {
@@ -255,7 +263,6 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
                     p,
                     dp_dl0: 0.0,
                     tangent,
-                    border,
                 });
             }
         }
@@ -267,7 +274,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
     fn refined(
         &self,
         mut cs: CurveSolution,
-        again: impl Fn(Basis, Vec<f64>, f64, Vec<f64>, Vec<f64>) -> Option<CurveSolution>,
+        again: impl Fn(Basis, Vec<f64>, f64, Vec<f64>) -> Option<CurveSolution>,
     ) -> Option<CurveSolution> {
         loop {
             let n = cs.sol.basis.n;
@@ -283,8 +290,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             let basis = Basis::new(next);
             let u = Self::interpolated(&cs.sol, &basis);
             let tangent = interpolate_pairs(&cs.sol.basis, &cs.tangent, &basis);
-            let border = interpolate_pairs(&cs.sol.basis, &cs.border, &basis);
-            cs = again(basis, u, cs.p, tangent, border)?;
+            cs = again(basis, u, cs.p, tangent)?;
         }
     }
 
@@ -325,7 +331,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         let basis = Basis::new(first_degree(self.tol));
         let u = self.cap(&basis, l0);
         let cs = self.newton_displacement(basis, u, p, l0)?;
-        self.refined(cs, |b, u, p, _, _| self.newton_displacement(b, u, p, l0))
+        self.refined(cs, |b, u, p, _| self.newton_displacement(b, u, p, l0))
     }
 
     /// The limit point: the first maximum of P(λ0) above `start` (the flat state, or the
@@ -399,13 +405,12 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             let frac = (sa / (sa - sb)).clamp(0.1, 0.9);
             let l0 = lo.0 + frac * (hi.0 - lo.0);
             let guess = solve_at(l0, Some(&lo))?;
-            let border = normalised(&guess.border);
             let tangent = normalised(&guess.tangent);
             let basis = Basis::new(guess.sol.basis.n);
             let fold = self
-                .newton_fold(basis, guess.sol.u.clone(), guess.p, border, tangent)
+                .newton_fold(basis, guess.sol.u.clone(), guess.p, tangent)
                 .filter(|f| f.sol.u[0] > lo.0 && f.sol.u[0] < hi.0)
-                .and_then(|f| self.refined(f, |b, u, p, t, bo| self.newton_fold(b, u, p, bo, t)));
+                .and_then(|f| self.refined(f, |b, u, p, t| self.newton_fold(b, u, p, t)));
             if let Some(f) = fold {
                 return self.limit_of(f);
             }
@@ -428,15 +433,9 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         }
         let basis = Basis::new(near.degree);
         let fold = self
-            .newton_fold(
-                basis,
-                near.u.clone(),
-                near.p,
-                near.border.clone(),
-                near.tangent.clone(),
-            )
+            .newton_fold(basis, near.u.clone(), near.p, near.tangent.clone())
             .filter(|f| (f.sol.u[0] - near.u[0]).abs() <= 0.2 * (near.u[0] - k))
-            .and_then(|f| self.refined(f, |b, u, p, t, bo| self.newton_fold(b, u, p, bo, t)))?;
+            .and_then(|f| self.refined(f, |b, u, p, t| self.newton_fold(b, u, p, t)))?;
         self.limit_of(fold)
     }
 
@@ -475,7 +474,6 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
                 u: f.sol.u,
                 p: f.p,
                 tangent: f.tangent,
-                border: f.border,
             },
         ))
     }

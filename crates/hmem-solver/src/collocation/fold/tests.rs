@@ -30,7 +30,9 @@ fn check_fold_gradient<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64) {
     let cs = c.displacement(l0, None).expect("displacement control");
     let basis = Basis::new(cs.sol.basis.n);
     let w = 2 * basis.len();
-    let border = normalised(&cs.border);
+    let border = normalised(&Collocation::<M, Unrelaxed>::pressure_column(
+        &c.points(&basis, &cs.sol.u, cs.p, None).unwrap(),
+    ));
     let tangent = normalised(&cs.tangent);
     for offset in [0.0, 0.01] {
         let u: Vec<f64> = cs
@@ -48,7 +50,7 @@ fn check_fold_gradient<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64) {
                 .0
         };
         let pts = c.points(&basis, &u, p, None).unwrap();
-        let (g, _, _, g_u, g_p) = c.fold_test(&basis, &u, p, &pts, &border, &tangent).unwrap();
+        let (g, _, _, g_u, g_p, _) = c.fold_test(&basis, &u, p, &pts, &border, &tangent).unwrap();
         assert!(g.is_finite());
         let h = 1e-6;
         let scale = norm(&g_u).max(g_p.abs());

@@ -1,0 +1,56 @@
+//! Tests of the default method's internals: how the collocated stages of a history are
+//! solved (chord iterations on a kept factorisation, fresh solves, shots).
+
+use super::*;
+use crate::method::Method;
+use crate::program::Program;
+use crate::shooting::uniform_grid;
+use hmem_physics::{Material, MaxwellBranch, NoField, Wrinkling};
+
+fn collocated(p: f64, tol: f64) -> (History, ChordStats) {
+    let m = Material::with_branches(vec![MaxwellBranch {
+        fraction: 0.5,
+        relaxation_time: 1.0,
+    }])
+    .unwrap();
+    let spec = HistorySpec {
+        end: 40.0,
+        outputs: vec![],
+        pressure: Program::constant(p),
+        coupling: None,
+        method: Method::Adaptive,
+    };
+    let grid = uniform_grid(21);
+    let problem = HistoryProblem {
+        prestretch: 1.0,
+        material: &m,
+        magnet: NoField,
+        wrinkling: Wrinkling::Flagged,
+        spec: &spec,
+    };
+    let method = Adaptive::new(problem, tol, &grid).with_solver(Discretisation::Collocation);
+    let h = method
+        .run(&mut |_| std::ops::ControlFlow::Continue(()))
+        .unwrap();
+    (h, method.chord_stats())
+}
+
+/// Away from the fold every stage is a chord iteration on a kept factorisation (a fresh
+/// solve only at t = 0 and where the degree must grow), about two iterations a stage, and
+/// every fold after the first comes from the last one by the extended system.
+#[test]
+fn stages_are_chord_iterations_and_folds_follow_the_last() {
+    let (h, s) = collocated(0.9, 1e-6);
+    eprintln!("P = 0.9: {s:?}, {:?}", h.stats);
+    assert_eq!(s.shot, 0, "{s:?}");
+    assert_eq!(s.folds_shot, 0, "{s:?}");
+    assert!(s.fresh <= 3, "{s:?}");
+    assert!(s.folds_scanned <= 1, "{s:?}");
+    assert!(s.iterations <= 4 * s.stages, "{s:?}");
+    // Up to the fold: stages within reach of t_c may find no stable state and shoot, which
+    // says why (the fold within the step).
+    let (h, s) = collocated(1.0, 1e-6);
+    eprintln!("P = 1.0: {s:?}, {:?}", h.stats);
+    assert!(h.instability.is_some());
+    assert_eq!(s.folds_shot, 0, "{s:?}");
+}
