@@ -227,9 +227,9 @@ fn displacement_control_agrees_with_shooting() {
 }
 
 /// The creep histories of the flagged validation scenes with their stages and folds
-/// collocated against the same histories shot: the final row (pole height, volume, limit
-/// pressure) to the scene's tolerance, and the instability time to twice it (each locates t_c
-/// to tol · t_c).
+/// collocated against the same histories shot: every row both record (pole height, volume,
+/// limit pressure) to the scene's tolerance, and the instability time to twice it (each
+/// locates t_c to tol · t_c).
 #[test]
 fn validation_histories_agree_with_shooting() {
     let mut compared = 0;
@@ -254,21 +254,35 @@ fn validation_histories_agree_with_shooting() {
             run(Discretisation::Collocation),
         );
         let tol = job.problem.tolerance;
-        let (s, c) = (shot.final_point().unwrap(), col.final_point().unwrap());
-        for (what, c, s) in [
-            ("pole height", c.pole_height, s.pole_height),
-            ("volume", c.volume, s.volume),
-            (
-                "limit pressure",
-                c.limit_pressure.unwrap_or(0.0),
-                s.limit_pressure.unwrap_or(0.0),
-            ),
-        ] {
-            assert!(
-                (c - s).abs() <= tol * s.abs(),
-                "{name:?} final {what}: collocation {c} vs shooting {s} (tol {tol})"
-            );
+        // Every row at a time both record, but the fold state at t_c (its time and so its
+        // pole stretch are known to the location of t_c only).
+        let tc = shot.instability.as_ref().map(|i| i.time);
+        let mut common = 0;
+        for c in &col.points {
+            let Some(s) = shot.points.iter().find(|s| s.time == c.time) else {
+                continue;
+            };
+            let t = s.time;
+            if Some(t) == tc || Some(c.time) == col.instability.as_ref().map(|i| i.time) {
+                continue;
+            }
+            for (what, c, s) in [
+                ("pole height", c.pole_height, s.pole_height),
+                ("volume", c.volume, s.volume),
+                (
+                    "limit pressure",
+                    c.limit_pressure.unwrap_or(0.0),
+                    s.limit_pressure.unwrap_or(0.0),
+                ),
+            ] {
+                assert!(
+                    (c - s).abs() <= tol * s.abs(),
+                    "{name:?} {what} at t = {t}: collocation {c} vs shooting {s} (tol {tol})",
+                );
+            }
+            common += 1;
         }
+        assert!(common >= 2, "{name:?}: {common} common rows");
         match (&shot.instability, &col.instability) {
             (Some(s), Some(c)) => assert!(
                 (c.time - s.time).abs() <= 2.0 * tol * s.time,
@@ -282,5 +296,5 @@ fn validation_histories_agree_with_shooting() {
         compared += 1;
     }
     // Every flagged history scene of the validation set.
-    assert_eq!(compared, 12, "{compared} histories compared");
+    assert_eq!(compared, 16, "{compared} histories compared");
 }
