@@ -2,7 +2,8 @@
 //! model, coupling and fibre, tolerance) collocation is within the tolerance of a shooting
 //! reference at 1e-11 on pole stretch, pole height and volume, or it fails with the same
 //! `ErrorKind` as shooting at the scene's tolerance; and collocation alone (no fallback)
-//! never returns a state shooting refuses.
+//! never returns a state shooting refuses. The limit pressure of the extended system is
+//! shooting's to the tolerance on random scenes too.
 //!
 //! Shooting at the scene's tolerance is not asserted against the reference: it misses its
 //! tolerance on some scenes (printed as `shooting off`): at 1e-3, qu2024 κ = 0.520 (normal
@@ -10,7 +11,10 @@
 //! 3.2e-7, qu2024 κ = 0.726, k = 1.066, P = 0.095 gives 8.2e-7 (collocation 2e-9).
 
 use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch};
-use hmem_solver::{Control, Discretisation, Magnet, Problem, equilibrium, equilibrium_collocated};
+use hmem_solver::{
+    Control, Discretisation, Magnet, Problem, equilibrium, equilibrium_collocated, limit_point,
+    limit_point_collocated,
+};
 use proptest::prelude::*;
 
 fn problem() -> impl Strategy<Value = Problem> {
@@ -81,6 +85,30 @@ proptest! {
         if let (Ok(_), Err(e)) = (&shot, &alone) {
             // Collocation fell back to shooting (1 % of 1500 cases): printed, not failed.
             eprintln!("collocation alone failed ({e}) where shooting solves: {p:?}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// On random scenes the limit pressure of the extended system (the scene key, with its
+    /// fallback) is shooting's to the tolerance, or both fail alike; collocation alone fails
+    /// only where it is printed (the fallback then shoots).
+    #[test]
+    fn limit_pressures_agree_or_fail_alike(p in problem()) {
+        let shot = limit_point(&p);
+        let keyed = limit_point(&Problem { solver: Discretisation::Collocation, ..p.clone() });
+        match (&shot, &keyed) {
+            (Ok(s), Ok(c)) => prop_assert!(
+                (c.pressure - s.pressure).abs() <= p.tolerance * s.pressure,
+                "limit pressure: collocation {} vs shooting {}", c.pressure, s.pressure
+            ),
+            (Err(s), Err(c)) => prop_assert_eq!(s.kind(), c.kind()),
+            _ => prop_assert!(false, "shooting {shot:?}, collocation {keyed:?}"),
+        }
+        if let (Ok(_), Err(e)) = (&shot, limit_point_collocated(&p)) {
+            eprintln!("collocation's limit point alone failed ({e}) where shooting solves: {p:?}");
         }
     }
 }
