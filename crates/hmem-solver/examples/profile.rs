@@ -152,7 +152,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             h
         }
-        other => return Err(format!("unknown workload `{other}`: creep or equilibrium").into()),
+        // `limit MODEL FIBRE SOLVER TOL`: 10 × the limit point at k = 1 (hyperelastic).
+        "limit" => {
+            let problem = Problem {
+                wrinkling: Wrinkling::Flagged,
+                solver,
+                prestretch: 1.0,
+                control: Control::Pressure(0.6),
+                material: Material::hyperelastic(),
+                magnet: Some(magnet),
+                tolerance,
+                output_points: 0,
+            };
+            let mut p = 0.0;
+            for _ in 0..10 {
+                p = hmem_solver::limit_point(std::hint::black_box(&problem))?.pressure;
+            }
+            println!("limit pressure {p:.15}");
+            p
+        }
+        other => {
+            return Err(format!("unknown workload `{other}`: creep, equilibrium or limit").into());
+        }
     };
     println!("{which}: pole height {height:.15}");
     Ok(())

@@ -566,7 +566,15 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         // z(R) − z(0) = ∫ z' dR = ½ ∫₀^s (z'/R) ds; the antiderivative in x = 2s − 1 is twice
         // the one in s.
         let z_coeffs = antiderivative(&basis.coefficients(&slope));
-        let z_at = |radius: f64| 0.25 * clenshaw(&z_coeffs, 2.0 * radius * radius - 1.0);
+        // Zero at the pole exactly (the series vanishes there up to round-off), so that the
+        // field's height at R = 0 is the pole height to the last bit.
+        let z_at = |radius: f64| {
+            if radius == 0.0 {
+                0.0
+            } else {
+                0.25 * clenshaw(&z_coeffs, 2.0 * radius * radius - 1.0)
+            }
+        };
         let pole_height = -z_at(1.0);
         // V = −π ∫ r² z' dR = −(π/2) ∫₀¹ a² s (z'/R) ds.
         let integrand: Vec<f64> = (0..m)

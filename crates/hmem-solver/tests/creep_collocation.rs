@@ -136,3 +136,59 @@ fn loading_programs_agree_with_shooting() {
     spec.pressure = Program::new(vec![(0.0, 0.5), (3.0, 0.9), (8.0, 0.9)]).unwrap();
     agree("pressure ramp", &problem, &spec);
 }
+
+/// The convergence of `tests/creep.rs` with collocated stages: the pole height of P = 0.8
+/// and t_c of P = 1.0 against a 1e-10 history within the tolerance, from 1e-4 to 1e-8 (a
+/// chord that stopped on a carried rate once accepted a stage 1.6e-4 off at 1e-4).
+#[test]
+fn collocated_histories_converge_with_the_tolerance() {
+    let collocated = |p: f64, end: f64, tol: f64| {
+        let (mut pr, sp) = creep(p, end, tol);
+        pr.solver = Discretisation::Collocation;
+        history(&pr, &sp, &mut |_| {}).unwrap()
+    };
+    let reference = collocated(0.8, 10.0, 1e-10)
+        .final_point()
+        .unwrap()
+        .pole_height;
+    let tc_ref = collocated(1.0, 40.0, 1e-10).instability.unwrap().time;
+    assert!((tc_ref - 12.7467).abs() < 1e-3, "t_c = {tc_ref}");
+    for tol in [1e-4, 1e-6, 1e-8] {
+        let h = collocated(0.8, 10.0, tol)
+            .final_point()
+            .unwrap()
+            .pole_height;
+        let e = (h - reference).abs() / reference;
+        assert!(e < tol, "pole height error {e} at tolerance {tol}");
+        let tc = collocated(1.0, 40.0, tol).instability.unwrap().time;
+        let et = (tc - tc_ref).abs() / tc_ref;
+        assert!(et < tol, "t_c error {et} at tolerance {tol}");
+    }
+}
+
+/// Stiff relaxation with collocated stages: 20 branches over six decades to t = 1e6 relax to
+/// the spring alone. Not yet at shooting's cost (`tests/creep.rs` bounds it by 3000
+/// equilibria; collocated: 18156): at t = 0.25 the coefficient tail of the stages stalls, the
+/// degree jumps from 11 to 121, and one stage of each step is then solved afresh or shot,
+/// which the stiff method's error estimate sees as noise (docs/model.md §5).
+#[test]
+fn stiff_collocated_history_relaxes_to_the_spring_alone() {
+    use hmem_physics::{Material, MaxwellBranch};
+    let spread: Vec<MaxwellBranch> = (0..20)
+        .map(|i| MaxwellBranch {
+            fraction: 0.025,
+            relaxation_time: 10f64.powf(-3.0 + 6.0 * i as f64 / 19.0),
+        })
+        .collect();
+    let tol = 1e-8;
+    let (mut problem, mut spec) = creep(0.6, 1e6, tol);
+    problem.material = Material::with_branches(spread).unwrap();
+    problem.solver = Discretisation::Collocation;
+    spec.outputs = vec![1e6];
+    let h = history(&problem, &spec, &mut |_| {}).unwrap();
+    let mut relaxed = problem.clone();
+    relaxed.material = problem.material.relaxed();
+    let spring = hmem_solver::solve(&relaxed).unwrap().equilibrium;
+    let last = h.final_point().unwrap();
+    assert!((last.pole_height - spring.pole_height).abs() < 10.0 * tol * spring.pole_height);
+}

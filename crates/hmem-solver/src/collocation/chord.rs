@@ -14,8 +14,6 @@ pub(crate) struct Chord {
     basis: Basis,
     lu: Lu,
     recent: Vec<(f64, Vec<f64>)>,
-    /// The last contraction rate measured, the estimate for a stage's first iteration.
-    rate: f64,
 }
 
 /// Stages kept to extrapolate from (a quadratic in time).
@@ -141,7 +139,6 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             basis: sol.basis.clone(),
             lu,
             recent: chord.take().map(|c| c.recent).unwrap_or_default(),
-            rate: POOR_RATE,
         };
         // Solutions of another degree do not predict this one's.
         kept.recent.retain(|r| r.1.len() == sol.u.len());
@@ -191,11 +188,14 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             u.iter_mut().zip(&step).for_each(|(u, d)| *u -= d);
             pts = self.points(&ch.basis, &u, p, Some(&pts))?;
             res = self.residual(&ch.basis, &u, &pts);
-            let r = rate.unwrap_or(ch.rate);
-            if rate.is_some() {
-                ch.rate = r;
-            }
-            if size * r / (1.0 - r) <= bar {
+            // Before the stage has measured its own rate, the error after the step is only
+            // known to be below the step (a rate carried from a converged stage says nothing
+            // about a far prediction: trusting it accepted a stage 1.6e-4 off at 1e-4).
+            let converged = match rate {
+                Some(r) => size * r / (1.0 - r) <= bar,
+                None => size <= bar,
+            };
+            if converged {
                 let mut rp = vec![0.0; u.len()];
                 let m = ch.basis.len();
                 for j in 0..m {
