@@ -331,7 +331,9 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             self.count(|s| s.iterations += 1);
             let lu = Lu::new(self.jacobian(&basis, &pts), 2 * m)?;
             let step: Vec<f64> = lu.solve(&res).into_iter().map(|x| -x).collect();
-            let size = norm(&step);
+            // The step relative to the strain and load it corrects (`sizes`).
+            let [sa, sb] = Self::sizes(&u);
+            let size = (norm(&step[..m]) / sa).max(norm(&step[m..]) / sb);
             let r0 = norm(&res);
             let mut t = 1.0;
             let mut accepted = None;
@@ -380,6 +382,17 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                 c[m - 2].abs().max(c[m - 1].abs())
             })
             .fold(0.0, f64::max)
+    }
+
+    /// The scales a Newton step in a and in b is measured against: the strain, max |a − 1|,
+    /// and max |b|, each at most 1. A nearly flat membrane's tension is of its strain and
+    /// its slope of b over the tension, so an absolute step test stopped Newton after one
+    /// step there (k = 1, P = 1e-4: the pole height 4.5 % off at tolerance 1e-4).
+    pub(crate) fn sizes(u: &[f64]) -> [f64; 2] {
+        let m = u.len() / 2;
+        let strain = u[..m].iter().fold(0.0f64, |s, a| s.max((a - 1.0).abs()));
+        let load = u[m..].iter().fold(0.0f64, |s, b| s.max(b.abs()));
+        [strain, load].map(|x| x.clamp(1e-300, 1.0))
     }
 
     /// The spherical cap of uniform stretch `l0` over the ring (`sphere.rs`) at the nodes.

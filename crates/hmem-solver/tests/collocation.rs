@@ -112,3 +112,41 @@ proptest! {
         }
     }
 }
+
+/// Nearly flat membranes (k = 1, small P: strains of P^(2/3)) at loose tolerances: the
+/// collocated pole height and volume are within the tolerance, relative to their own
+/// (small) size, of a shot at 1e-11.
+#[test]
+fn nearly_flat_membranes_are_collocated_to_the_tolerance() {
+    for p in [1e-4, 1e-3, 1e-2] {
+        for tol in [1e-2, 1e-3, 1e-4, 1e-6, 1e-8] {
+            let problem = Problem {
+                wrinkling: Default::default(),
+                solver: Discretisation::Collocation,
+                prestretch: 1.0,
+                control: Control::Pressure(p),
+                material: Material::hyperelastic(),
+                magnet: None,
+                tolerance: tol,
+                output_points: 21,
+            };
+            let reference = equilibrium(
+                &Problem {
+                    solver: Discretisation::Shooting,
+                    tolerance: 1e-11,
+                    ..problem.clone()
+                },
+                None,
+            )
+            .unwrap();
+            let (got, _) = equilibrium_collocated(&problem).unwrap();
+            for (name, x, want) in [
+                ("pole height", got.pole_height, reference.pole_height),
+                ("volume", got.volume, reference.volume),
+            ] {
+                let err = (x / want - 1.0).abs();
+                assert!(err <= tol, "P = {p}, tol {tol}: {name} {x} vs {want} ({err:.1e} off)");
+            }
+        }
+    }
+}
