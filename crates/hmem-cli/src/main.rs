@@ -160,6 +160,9 @@ fn run(command: Command) -> anyhow::Result<u8> {
             if let Some(warning) = tolerance_warning(&job, &outcome) {
                 eprintln!("{warning}");
             }
+            if let Some(warning) = precision_warning(&job, &outcome) {
+                eprintln!("{warning}");
+            }
             if summary {
                 println!("{}", hmem_io::outcome_summary(&scene, &outcome));
                 return Ok(0);
@@ -415,6 +418,23 @@ fn tolerance_warning(job: &Job, outcome: &Outcome) -> Option<String> {
              membrane or to the precision of double numbers, reaches it)",
             hmem_solver::Number(report.error_estimate),
             hmem_solver::Number(tol)
+        )
+    })
+}
+
+/// A history whose stiff steps were judged against the precision of their equilibria (above
+/// the tolerance) did not reach the tolerance there (docs/model.md §5, "Stiff relaxation").
+fn precision_warning(job: &Job, outcome: &Outcome) -> Option<String> {
+    let Outcome::History(h) = outcome else {
+        return None;
+    };
+    let steps = h.history.stats.precision_limited;
+    (steps > 0).then(|| {
+        format!(
+            "warning: {steps} step(s) of the stiff creep method were held to the precision of \
+             their equilibria, which is above the tolerance {}: the history is known to about \
+             3e-11 in the dashpot stretches there (a looser tolerance reaches it)",
+            hmem_solver::Number(job.problem.tolerance)
         )
     })
 }

@@ -503,7 +503,8 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
     }
 
     /// One step of size `h` from (t, ξ) by the integrator `stepper` is at: the new ξ, its
-    /// error estimate and the stage at the new point, and |hλ| for an explicit step.
+    /// error estimate and the stage at the new point, and |hλ| for an explicit step or the
+    /// noise floor of the equilibria (relative to the tolerance) for a stiff one.
     #[allow(clippy::too_many_arguments)]
     fn single_step(
         &self,
@@ -522,8 +523,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                     what: "the stiff creep step (no linear model)",
                     evaluations: 0,
                 })?;
-                let (y, err, st) = self.extrapolation_step(t, h, nodes, xi, first, model, stats)?;
-                Ok((y, err, st, 0.0))
+                self.extrapolation_step(t, h, nodes, xi, first, model, stats)
             }
         }
     }
@@ -775,6 +775,10 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         self.control.accept(attempt, err);
         (self.t, self.xi, self.stage) = (tn, xi, stage);
         (self.eq, self.limit, self.min_dissipation) = (eq, limit, d);
+        if matches!(self.stepper, Stepper::Implicit { .. }) && h_lambda > 1.0 {
+            // h_lambda is the stiff step's noise floor: the tolerance was out of reach.
+            self.stats.precision_limited += 1;
+        }
         self.after_accepted(h_lambda);
         Ok(if attempt.hits_stop {
             StepOutcome::ReachedStop

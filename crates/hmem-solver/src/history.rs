@@ -112,6 +112,10 @@ pub struct HistoryStats {
     pub implicit_steps: usize,
     /// Linear models (approximate Jacobians) the stiff method computed.
     pub linear_models: usize,
+    /// Accepted steps of the stiff method whose error estimate was judged against the
+    /// precision of its equilibria, which was above the tolerance (docs/model.md §5, "Stiff
+    /// relaxation"): 0 when the history reached its tolerance throughout.
+    pub precision_limited: usize,
     /// Right-hand-side evaluations of the shots of every equilibrium, limit point and fold
     /// search of the history (the `adaptive` method; 0 for `paper`).
     pub rhs_evals: usize,

@@ -4,7 +4,7 @@ mod common;
 
 use common::{hyper, viscous, with_magnet};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
-use hmem_solver::{History, HistorySpec, Method, Problem, Program, history, solve};
+use hmem_solver::{History, HistorySpec, Method, Problem, Program, history, history_until, solve};
 
 fn creep(p: f64, end: f64, tol: f64) -> (Problem, HistorySpec) {
     let mut problem = hyper(1.0, p, tol);
@@ -388,4 +388,54 @@ fn a_yan2023_coupling_program_costs_what_its_fold_needs() {
     assert!(t_c.is_some_and(|t| (2.3..2.4).contains(&t)), "{t_c:?}");
     assert!(h.stats.equilibria < 400, "{:?}", h.stats);
     assert!(h.stats.rhs_evals < 1_250_000, "{:?}", h.stats);
+}
+
+/// A branch of τ = 2.4e-9 under a slow pressure ramp and a zhao2019 coupling ramp, the
+/// membrane pre-stretched (k = 1.9) and within 1e-11 of flat, at tolerance 2e-12 (a case the
+/// domain property test found). The probes of the stiff method's linear model found no
+/// equilibrium on the side of ξ that asks for a pole stretch below k, so its model lost the
+/// equilibrium's response, the extrapolation its order, and its error estimate grew like h:
+/// 400 attempts (4400 equilibria) reached t = 0.79. Probing from the other side, and judging
+/// the steps against the precision of the equilibria (above this tolerance), it reaches
+/// t = 100 in 296 attempts and 3555 equilibria, the explicit pair's relaxation of the fast
+/// branch at the start included (248 attempts).
+#[test]
+fn a_nearly_flat_stiff_history_under_programs_costs_what_its_physics_needs() {
+    let zhao = 0.742_703_417_471_229_3;
+    let mut problem = with_magnet(
+        hyper(1.895_343_039_080_988, 1e-6, 2.063_689_425_830_917e-12),
+        MagnetModel::Zhao2019,
+        zhao,
+    );
+    problem.material = Material::with_branches(vec![MaxwellBranch {
+        fraction: 0.050_597_386_816_875_1,
+        relaxation_time: 2.362_477_500_217_187_8e-9,
+    }])
+    .unwrap();
+    problem.output_points = 11;
+    let spec = HistorySpec {
+        end: 100.0,
+        outputs: vec![100.0],
+        pressure: Program::new(vec![
+            (0.0, 1e-6),
+            (7762.890_412_400_135, 0.053_037_644_305_178_97),
+        ])
+        .unwrap(),
+        coupling: Some(Program::new(vec![(0.0, zhao), (959.598_151_093_613_1, 10.0)]).unwrap()),
+        method: Method::Adaptive,
+    };
+    let mut attempts = 0;
+    let h = history_until(&problem, &spec, &mut |_| {
+        attempts += 1;
+        if attempts > 400 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert_eq!(h.final_point().unwrap().time, 100.0);
+    assert!(h.stats.implicit_steps > 0, "{:?}", h.stats);
+    assert!(h.stats.precision_limited > 0, "{:?}", h.stats);
+    assert!(h.stats.equilibria < 4500, "{:?}", h.stats);
 }

@@ -37,6 +37,7 @@ use crate::dense::{Lu, orthonormal_span};
 use crate::error::SolverError;
 use crate::history::HistoryStats;
 use crate::radial::{Nodes, nodal_to_local, rate_to_nodal};
+use crate::small_strain::SHOT_PRECISION;
 
 /// The number of sequences K, and so the order of T_KK. Each step costs K(K − 1)/2 + 1
 /// equilibria; 6 is the best of 4 … 7 for 20 branches at tolerances 1e-6 … 1e-10 (fewer
@@ -67,6 +68,23 @@ fn extrapolate_sequences(t: &mut [Vec<f64>]) -> Vec<f64> {
         }
     }
     below
+}
+
+/// How much T_KK amplifies independent errors δ of the sequences' results:
+/// Σ_j |∂T_KK/∂T_j1| (302 for K = 6; 66 for the error estimate T_KK − T_K,K−1). The last
+/// sub-step of every sequence lands a relaxed branch on its quasi-static ξ, which follows
+/// the stretches of that stage's equilibrium, so δ is the precision of those stretches, and
+/// the result of a step carries ~302 δ whatever h.
+fn noise_gain() -> f64 {
+    let mut t: Vec<Vec<f64>> = (0..SEQUENCES)
+        .map(|j| {
+            (0..SEQUENCES)
+                .map(|i| f64::from(u8::from(i == j)))
+                .collect()
+        })
+        .collect();
+    extrapolate_sequences(&mut t);
+    t[SEQUENCES - 1].iter().map(|w| w.abs()).sum()
 }
 
 /// Hairer's stiffness test on the accepted Dormand–Prince steps.
@@ -398,11 +416,23 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
         let eps = (super::EQUILIBRIUM_TOL * self.tol).sqrt().max(1e-7);
         for (j, rows) in force_rows.iter().enumerate() {
             for dir in orthonormal_span(rows, 1e-8) {
-                let mut y = xi.to_vec();
-                for (c, d) in dir.iter().enumerate() {
-                    y[j * w + c] += eps * d;
-                }
-                let Ok(probe) = self.stage(t, nodes, &y, hint, stats) else {
+                let probe_at = |step: f64, stats: &mut HistoryStats| {
+                    let mut y = xi.to_vec();
+                    for (c, d) in dir.iter().enumerate() {
+                        y[j * w + c] += step * d;
+                    }
+                    self.stage(t, nodes, &y, hint, stats)
+                        .ok()
+                        .map(|p| (p, step))
+                };
+                // A membrane within ~1e-11 of flat (a pre-stretched one under P ~ 1e-6) has
+                // an inflated equilibrium on one side of ξ only: the other side asks for a
+                // pole stretch below k. The difference from that side is as good, and
+                // without it the model lost E S (30 % of J) and the extrapolation its order:
+                // an error estimate of first order in h held such a history to constant
+                // steps (where 0.9 err^(-1/K) = 1).
+                let Some((probe, step)) = probe_at(eps, stats).or_else(|| probe_at(-eps, stats))
+                else {
                     model.response.clear();
                     model.v.clear();
                     return model;
@@ -413,9 +443,9 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
                     .zip(&base.stretch)
                     .flat_map(|(a, b)| {
                         [
-                            (a.l1 - b.l1) / eps,
-                            (a.l2 - b.l2) / eps,
-                            (a.phi - b.phi) / eps,
+                            (a.l1 - b.l1) / step,
+                            (a.l2 - b.l2) / step,
+                            (a.phi - b.phi) / step,
                         ]
                     })
                     .collect();
@@ -427,7 +457,9 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
     }
 
     /// One extrapolation step of size `h` from (t, ξ) with the linear model `model`: the new
-    /// ξ (T_KK), its error estimate relative to the tolerance, and the stage at the new point.
+    /// ξ (T_KK), its error estimate relative to the tolerance or to the noise floor of the
+    /// equilibria where that is higher ([`Self::noise_floor`]), the stage at the new point,
+    /// and the noise floor.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn extrapolation_step(
         &self,
@@ -438,7 +470,7 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
         first: &Stage,
         model: &LinearModel,
         stats: &mut HistoryStats,
-    ) -> Result<(Vec<f64>, f64, Stage), SolverError> {
+    ) -> Result<(Vec<f64>, f64, Stage, f64), SolverError> {
         let singular = || SolverError::NoConvergence {
             what: "the stiff creep step (I - h J singular)",
             evaluations: 0,
@@ -509,9 +541,20 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
             let sc = self.tol * (1.0 + xi[i].abs().max(ynew[i].abs()));
             err = err.max(((ynew[i] - below[i]) / sc).abs());
         }
+        let floor = self.noise_floor();
         let hint = Some(nearest_extrapolation(&known, h));
         let st = self.stage(t + h, nodes, &ynew, hint, stats)?;
-        Ok((ynew, err, st))
+        Ok((ynew, err / floor.max(1.0), st, floor))
+    }
+
+    /// The precision of a step's result relative to the tolerance: [`noise_gain`] times the
+    /// absolute precision of the stretches of a shot ([`SHOT_PRECISION`]; ξ of a relaxed
+    /// branch follows them). Above 1 the tolerance is out of reach of the stiff method: an
+    /// error estimate below this level is noise (it stays as h shrinks), and a controller
+    /// that took it for the error held a zhao2019 history at tolerance 2e-12 to steps of
+    /// 1e-5 where its time scale is 1, so the step is judged against this floor instead.
+    fn noise_floor(&self) -> f64 {
+        noise_gain() * SHOT_PRECISION / self.tol
     }
 }
 
@@ -595,7 +638,7 @@ mod tests {
         let h = end / n as f64;
         for i in 0..n {
             let t = i as f64 * h;
-            let (y, _, st) = method
+            let (y, _, st, _) = method
                 .extrapolation_step(t, h, &nodes, &xi, &stage, &model, &mut stats)
                 .unwrap();
             (xi, stage) = (y, st);
@@ -745,6 +788,28 @@ mod tests {
         }
         let ratio = r(-1e12) / r(-1e6);
         assert!((ratio - 1e-6).abs() < 1e-9, "R(-1e12)/R(-1e6) = {ratio}");
+    }
+
+    /// The noise gain of T_KK is the sum of the magnitudes of the Lagrange weights at 0 of
+    /// the nodes 1/n_j (the extrapolation is that polynomial's value at h = 0).
+    #[test]
+    fn noise_gain_is_the_sum_of_the_extrapolation_weights() {
+        let x: Vec<f64> = (1..=SEQUENCES).map(|n| 1.0 / n as f64).collect();
+        let sum: f64 = (0..SEQUENCES)
+            .map(|a| {
+                (0..SEQUENCES)
+                    .filter(|&b| b != a)
+                    .map(|b| x[b] / (x[b] - x[a]))
+                    .product::<f64>()
+                    .abs()
+            })
+            .sum();
+        assert!(
+            (noise_gain() - sum).abs() < 1e-9 * sum,
+            "{} vs {sum}",
+            noise_gain()
+        );
+        assert!((sum - 301.933_333_333).abs() < 1e-6, "{sum}");
     }
 
     /// The Woodbury solve equals the dense solve of (I − h J̃) x = b.
