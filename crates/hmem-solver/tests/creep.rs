@@ -418,7 +418,7 @@ fn a_nearly_flat_stiff_history_under_programs_costs_what_its_physics_needs() {
         outputs: vec![100.0],
         pressure: Program::new(vec![
             (0.0, 1e-6),
-            (7762.890_412_400_135, 0.053_037_644_305_178_97),
+            (7_762.890_412_400_135, 0.053_037_644_305_178_97),
         ])
         .unwrap(),
         coupling: Some(Program::new(vec![(0.0, zhao), (959.598_151_093_613_1, 10.0)]).unwrap()),

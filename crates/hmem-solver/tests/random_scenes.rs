@@ -245,12 +245,18 @@ fn creep() -> impl Strategy<Value = (Problem, HistorySpec)> {
 proptest! {
     #![proptest_config(config(32))]
 
-    /// Not yet met, so not run by default (`cargo test -- --ignored` runs it): stiff
-    /// branches (τ ~ 1e-9) under loading programs at tolerances near 1e-11 take more than
-    /// the bound (the regressions file holds one, stopped after 400 attempts at t = 0.77;
-    /// another, two branches of τ ≈ 5e-9 under a slow pressure ramp from 2.5e-4 at k = 1,
-    /// crawled at steps of 6e-4 at t = 0.1), the stiff method's error estimate holding its
-    /// steps at the precision of the equilibria.
+    /// Not yet met, so not run by default (`cargo test -- --ignored` runs it). The stiff
+    /// method now probes a nearly flat membrane from the side that has an equilibrium and
+    /// judges its steps against the precision of its equilibria (docs/model.md §5), which
+    /// took the regressions file's zhao2019 case from t = 0.79 to t = 100 in 296 attempts.
+    /// Two kinds of scene still take more than the bound: that case, where the coupling
+    /// passes 2.05, the membrane deflects (λ0 − k from 1e-4 to 0.07 over t = 130 … 141) and
+    /// its equilibria grow noisier than a shot's precision on the way to the loss of a
+    /// tension equilibrium at t = 140.87 (a typed error after 8098 attempts at steps of
+    /// ~1e-3); and a fast branch of small fraction (0.05, τ = 2.4e-9) beside a slower one
+    /// (9.3e-7) at k = 1.02, tolerance 2e-12, where the explicit pair is held at h ≈ 3τ
+    /// while the stiffness test reads |hλ| of 0.1 … 2.4, below its edge, so the switch comes
+    /// after 600 attempts (665 in all, 37 of them stiff).
     #[test]
     #[ignore]
     fn histories_return_a_result_or_a_typed_error((p, spec) in creep()) {
