@@ -145,7 +145,10 @@ fn nearly_flat_membranes_are_collocated_to_the_tolerance() {
                 ("volume", got.volume, reference.volume),
             ] {
                 let err = (x / want - 1.0).abs();
-                assert!(err <= tol, "P = {p}, tol {tol}: {name} {x} vs {want} ({err:.1e} off)");
+                assert!(
+                    err <= tol,
+                    "P = {p}, tol {tol}: {name} {x} vs {want} ({err:.1e} off)"
+                );
             }
         }
     }
