@@ -92,11 +92,18 @@ def test_chunks_keep_the_planned_overhead_under_a_tenth(pool, kind, scenes, colu
     assert smaller == 0 or smaller < balanced or smaller * point_s * hmem.OVERHEAD_BUDGET < plan.overhead_s * (1 - hmem.OVERHEAD_BUDGET)
     serial, parallel = measured_overhead(pool, scenes, columns)
     with_chunks = 1 - serial / (2 * parallel)
+    # The least scheduling there is: one chunk per worker, sized by hand. Against it the
+    # sweep's own scheduling shows apart from the machine's parallel efficiency.
+    half = len(scenes) // 2
+    t0 = time.perf_counter()
+    list(pool.map(hmem._sweep_chunk, [scenes[:half], scenes[half:]], [columns] * 2))
+    least = time.perf_counter() - t0
     print(
         f"\n{kind}: round trip {plan.overhead_s * 1e3:.2f} ms, point {point_s * 1e3:.3f} ms, "
         f"chunks of {plan.chunksize} -> planned overhead {plan.overhead_share:.1%}; "
         f"serial {serial:.3f} s, 2-process pool {parallel:.3f} s "
-        f"(non-solving share {with_chunks:.1%})"
+        f"(non-solving share {with_chunks:.1%}; one chunk per worker {least:.3f} s, "
+        f"the sweep's scheduling {parallel / least - 1:.1%} more)"
     )
 
 
