@@ -125,24 +125,19 @@ pub fn equilibrium_field(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case>
         reference,
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
-    for d in discretisations() {
-        for &tol in &l.tolerances {
+    hmem_lines(
+        &mut case,
+        l,
+        log,
+        |tol, d| {
             let pr = Problem {
                 solver: d,
                 ..at(tol)
             };
-            timed(
-                &mut case,
-                l,
-                &hmem_method(d),
-                format!("tol {tol:.0e}"),
-                log,
-                || equilibrium(&pr, None).map(|e| e.pole_height),
-                scalar,
-            );
-        }
-    }
-    case.fold_identical_lines();
+            move || equilibrium(&pr, None).map(|e| e.pole_height)
+        },
+        scalar,
+    );
     let pr = at(1e-10);
     for &n in &l.radial_steps {
         timed(
@@ -170,24 +165,19 @@ pub fn limit_pressure(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         reference,
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
-    for d in discretisations() {
-        for &tol in &l.tolerances {
+    hmem_lines(
+        &mut case,
+        l,
+        log,
+        |tol, d| {
             let pr = Problem {
                 solver: d,
                 ..at(tol)
             };
-            timed(
-                &mut case,
-                l,
-                &hmem_method(d),
-                format!("tol {tol:.0e}"),
-                log,
-                || limit_point(&pr).map(|lp| lp.pressure),
-                scalar,
-            );
-        }
-    }
-    case.fold_identical_lines();
+            move || limit_point(&pr).map(|lp| lp.pressure)
+        },
+        scalar,
+    );
     Ok(case)
 }
 
@@ -253,20 +243,13 @@ pub fn creep(
         reference,
         format!("hmem at tol {:.0e}", l.reference_tolerance),
     );
-    for d in discretisations() {
-        for &tol in &l.tolerances {
-            timed(
-                &mut case,
-                l,
-                &hmem_method(d),
-                format!("tol {tol:.0e}"),
-                log,
-                || run(tol, Method::Adaptive, d),
-                scalar,
-            );
-        }
-    }
-    case.fold_identical_lines();
+    hmem_lines(
+        &mut case,
+        l,
+        log,
+        |tol, d| move || run(tol, Method::Adaptive, d),
+        scalar,
+    );
     for &(dt, n) in &l.time_steps {
         let method = Method::Paper {
             time_step: dt,
@@ -342,21 +325,13 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         let corner = vs.as_ref().map_or(f64::NAN, |v| v[v.len() - 1]);
         (corner, Some(worst(vs)))
     };
-    for d in discretisations() {
-        for &tol in &l.tolerances {
-            let run = || volumes(Method::Adaptive, tol, d);
-            timed(
-                &mut case,
-                l,
-                &hmem_method(d),
-                format!("tol {tol:.0e}"),
-                log,
-                run,
-                read,
-            );
-        }
-    }
-    case.fold_identical_lines();
+    hmem_lines(
+        &mut case,
+        l,
+        log,
+        |tol, d| move || volumes(Method::Adaptive, tol, d),
+        read,
+    );
     for &m in &l.sweep_radial_steps {
         let run = || {
             volumes(
@@ -379,6 +354,32 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
         );
     }
     Ok(case)
+}
+
+/// hmem's lines of a case: the run `setup(tol, discretisation)` returns, timed at every
+/// tolerance of the ladder for each discretisation (the setup outside the timing); a line
+/// that only repeats another is folded into it.
+fn hmem_lines<T, R: FnMut() -> T>(
+    case: &mut Case,
+    l: &Ladders,
+    log: &mut dyn FnMut(&str),
+    mut setup: impl FnMut(f64, Discretisation) -> R,
+    read: impl Fn(&T) -> (f64, Option<f64>),
+) {
+    for d in discretisations() {
+        for &tol in &l.tolerances {
+            timed(
+                case,
+                l,
+                &hmem_method(d),
+                format!("tol {tol:.0e}"),
+                log,
+                setup(tol, d),
+                &read,
+            );
+        }
+    }
+    case.fold_identical_lines();
 }
 
 /// Times `run` within the ladders' budget and adds its point to `case`; `read` gives the
