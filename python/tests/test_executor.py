@@ -72,38 +72,48 @@ def measured_overhead(executor, scenes, columns=None):
 
 
 @pytest.mark.parametrize(
+    "overhead_s, point_s, n, workers",
+    [(5e-4, 4e-5, 2000, 2), (5e-4, 1.7e-2, 200, 2), (3e-3, 4e-5, 2000, 8), (1e-3, 1e-3, 7, 3), (1e-2, 1e-5, 50, 2), (0.0, 1e-3, 1, 1)],
+)
+def test_the_guided_plan_keeps_every_chunk_within_the_budget(overhead_s, point_s, n, workers):
+    plan = hmem.plan_chunks(overhead_s, point_s, n, workers)
+    sizes = plan.sizes
+    assert sum(sizes) == n and all(s >= 1 for s in sizes)
+    # The least chunk is the smallest that keeps the budget (exactly, not a timing).
+    assert overhead_s <= hmem.OVERHEAD_BUDGET * (overhead_s + plan.least * point_s) * (1 + 1e-12)
+    assert plan.least == 1 or overhead_s > hmem.OVERHEAD_BUDGET * (overhead_s + (plan.least - 1) * point_s)
+    if plan.capped:
+        # Too few points for the budget: one chunk per worker.
+        assert len(sizes) == min(n, workers) and max(sizes) - min(sizes) <= max(sizes) // 2 + 1
+    else:
+        assert all(s >= plan.least for s in sizes) and plan.overhead_share <= hmem.OVERHEAD_BUDGET + 1e-12
+        # Guided: never more than 1/(GUIDE x workers) of what is left (or the least chunk),
+        # so the chunks do not grow and the last ones are short.
+        left = n
+        for s in sizes[:-1]:
+            assert s <= max(plan.least, -(-left // (hmem.GUIDE * workers)))
+            left -= s
+        assert list(sizes[:-1]) == sorted(sizes[:-1], reverse=True)
+
+
+@pytest.mark.parametrize(
     "kind, scenes, columns",
     [("equilibria (about 40 us)", equilibria(2000), ["volume"]), ("histories (about 17 ms)", creep_scenes(60), None)],
 )
-def test_chunks_keep_the_planned_overhead_under_a_tenth(pool, kind, scenes, columns):
-    t0 = time.perf_counter()
-    hmem.sweep(scenes[:20], threads=1, columns=columns)
-    point_s = (time.perf_counter() - t0) / 20
-    plan = hmem.plan_chunks(pool, point_s, len(scenes), workers=2)
-    # The planned share is what the sizing promises, exactly (not a timing).
-    share = -(-len(scenes) // 2)
-    balanced = -(-len(scenes) // (2 * hmem.TASKS_PER_WORKER))
-    if not plan.capped:
-        assert plan.overhead_share <= hmem.OVERHEAD_BUDGET + 1e-12
-    # The least chunk that keeps both the budget and the balance, within a worker's share.
-    assert plan.chunksize <= share
-    assert plan.chunksize == share or plan.chunksize >= balanced
-    smaller = plan.chunksize - 1
-    assert smaller == 0 or smaller < balanced or smaller * point_s * hmem.OVERHEAD_BUDGET < plan.overhead_s * (1 - hmem.OVERHEAD_BUDGET)
+def test_the_scheduling_overhead_is_measured(pool, kind, scenes, columns):
+    """Prints the executor sweep against a serial sweep and against the least scheduling
+    there is, one chunk per worker sized by hand: the sweep's own scheduling shows apart
+    from the machine's parallel efficiency."""
+    hmem.sweep(scenes[:4], executor=pool, chunksize=1, columns=columns)  # warm the workers
     serial, parallel = measured_overhead(pool, scenes, columns)
-    with_chunks = 1 - serial / (2 * parallel)
-    # The least scheduling there is: one chunk per worker, sized by hand. Against it the
-    # sweep's own scheduling shows apart from the machine's parallel efficiency.
     half = len(scenes) // 2
     t0 = time.perf_counter()
     list(pool.map(hmem._sweep_chunk, [scenes[:half], scenes[half:]], [columns] * 2))
     least = time.perf_counter() - t0
     print(
-        f"\n{kind}: round trip {plan.overhead_s * 1e3:.2f} ms, point {point_s * 1e3:.3f} ms, "
-        f"chunks of {plan.chunksize} -> planned overhead {plan.overhead_share:.1%}; "
-        f"serial {serial:.3f} s, 2-process pool {parallel:.3f} s "
-        f"(non-solving share {with_chunks:.1%}; one chunk per worker {least:.3f} s, "
-        f"the sweep's scheduling {parallel / least - 1:.1%} more)"
+        f"\n{kind}: serial {serial:.3f} s, 2-process pool {parallel:.3f} s "
+        f"(non-solving share {1 - serial / (2 * parallel):.1%}); one chunk per worker "
+        f"{least:.3f} s: the sweep's scheduling {parallel / least - 1:.1%} more"
     )
 
 

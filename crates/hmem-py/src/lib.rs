@@ -927,10 +927,11 @@ fn _sweep<'py>(
             .map(|p| p.as_ref().ok().map(|s| s.job.clone()))
             .collect(),
     );
-    // Solve on rayon's global pool, or on a pool of `threads` threads if given; the
-    // indexed parallel collect keeps the input order, and an unparsed scene stays `None`.
+    // Solve on rayon's global pool, or on a pool of `threads` threads if given, or on the
+    // solver thread alone for one thread (an executor's chunk: no pool to start per chunk);
+    // the collect keeps the input order, and an unparsed scene stays `None`.
     let pool = match threads {
-        None => None,
+        None | Some(1) => None,
         Some(t) => Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t.min(jobs.len().max(1)))
@@ -947,28 +948,25 @@ fn _sweep<'py>(
     let outcomes: Vec<Option<std::result::Result<PointResult, SolveError>>> =
         interruptible(py, &stop, move || {
             let done = AtomicUsize::new(0);
-            let solve = || {
-                work.par_iter()
-                    .map(|job| {
-                        let job = job.as_ref()?;
-                        if flag.load(Ordering::Relaxed) {
-                            return Some(Err(SolveError::Interrupted { time: 0.0 }));
-                        }
-                        let result = match &wanted {
-                            None => job.run_until(&mut |_| until(&flag)).map(PointResult::Full),
-                            Some(c) => job
-                                .scalars(c, &mut |_| until(&flag))
-                                .map(PointResult::Scalars),
-                        };
-                        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                        report.call(n as f64, total as f64, n == total, true);
-                        Some(result)
-                    })
-                    .collect()
+            let point = |job: &Option<Job>| {
+                let job = job.as_ref()?;
+                if flag.load(Ordering::Relaxed) {
+                    return Some(Err(SolveError::Interrupted { time: 0.0 }));
+                }
+                let result = match &wanted {
+                    None => job.run_until(&mut |_| until(&flag)).map(PointResult::Full),
+                    Some(c) => job
+                        .scalars(c, &mut |_| until(&flag))
+                        .map(PointResult::Scalars),
+                };
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                report.call(n as f64, total as f64, n == total, true);
+                Some(result)
             };
-            match &pool {
-                Some(pool) => pool.install(solve),
-                None => solve(),
+            match (&pool, threads) {
+                (_, Some(1)) => work.iter().map(point).collect(),
+                (Some(pool), _) => pool.install(|| work.par_iter().map(point).collect()),
+                (None, _) => work.par_iter().map(point).collect(),
             }
         })?;
     if let Some(e) = cb.take_error() {

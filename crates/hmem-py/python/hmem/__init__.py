@@ -62,9 +62,10 @@ __all__ = [
 #: The share of an executor's work that scheduling may cost; chunks are sized for it.
 OVERHEAD_BUDGET = 0.1
 
-#: Chunks per worker at least, when points are slow enough that the budget allows more:
-#: fewer tasks for the scheduler, and the last chunk idles the others for 1/16 of a share.
-TASKS_PER_WORKER = 16
+#: The guided schedule's divisor: each chunk takes 1/(GUIDE x workers) of the points still
+#: to send (OpenMP's "guided" schedule), so chunks shrink from a large first one towards the
+#: least the budget allows: few tasks, and the last ones short enough to even out the end.
+GUIDE = 2
 
 
 class _Progress:
@@ -135,25 +136,30 @@ def run(
 class ChunkPlan:
     """How :func:`sweep` splits points for an executor.
 
-    ``overhead_s`` is the measured round trip of an empty task, ``point_s`` the measured
-    time of one point; ``chunksize`` makes ``overhead_s <= OVERHEAD_BUDGET * chunksize *
-    point_s`` unless that would leave a worker without a chunk (``capped``).
+    ``overhead_s`` is the round trip of a task (what a task costs beyond its points),
+    ``point_s`` the time of one point; ``least`` is the smallest chunk for which
+    ``overhead_s <= OVERHEAD_BUDGET * (overhead_s + least * point_s)``, and ``sizes`` the
+    chunks of the guided schedule, none below ``least`` unless a worker would be left
+    without a chunk (``capped``: then one chunk per worker).
     """
 
-    chunksize: int
+    sizes: tuple[int, ...]
+    least: int
     overhead_s: float
     point_s: float
     workers: int
     capped: bool
 
     @property
+    def chunksize(self) -> int:
+        """The largest chunk."""
+        return max(self.sizes, default=0)
+
+    @property
     def overhead_share(self) -> float:
-        """The planned share of scheduling in the work of one chunk."""
-        return self.overhead_s / (self.overhead_s + self.chunksize * self.point_s)
-
-
-def _noop(x: Any) -> Any:
-    return x
+        """The planned share of scheduling in the work of the smallest chunk (the worst)."""
+        smallest = min(self.sizes, default=self.least)
+        return self.overhead_s / (self.overhead_s + smallest * self.point_s)
 
 
 def _workers(executor: concurrent.futures.Executor) -> int:
@@ -175,39 +181,26 @@ def _sweep_chunk(scenes: list[Any], columns: list[str] | None) -> list[Any]:
     return _hmem._sweep(scenes, 1, columns, None)
 
 
-def plan_chunks(
-    executor: concurrent.futures.Executor,
-    point_s: float,
-    n: int,
-    workers: int | None = None,
-) -> ChunkPlan:
-    """Measures the executor's task round trip and sizes chunks of points of ``point_s``.
-
-    A chunk is long enough for the round trip to stay under ``OVERHEAD_BUDGET`` of its
-    work, and at least 1/``TASKS_PER_WORKER`` of a worker's share: the idle round trip
-    measured here undercounts what each task costs the scheduler and the client, who share
-    the workers' cores, while a chunk left over at the end idles the others for at most
-    that share."""
-    # The first task may start the workers; the next ones measure the round trip. Each
-    # task's argument differs, or Dask (pure tasks by default) would answer from its cache.
-    executor.submit(_noop, time.perf_counter_ns()).result()
-    trips = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        executor.submit(_noop, time.perf_counter_ns()).result()
-        trips.append(time.perf_counter() - t0)
-    overhead = sorted(trips)[len(trips) // 2]
-    workers = workers or _workers(executor)
-    want = max(1, math.ceil(overhead * (1 - OVERHEAD_BUDGET) / (OVERHEAD_BUDGET * max(point_s, 1e-9))))
-    balanced = max(1, math.ceil(n / (workers * TASKS_PER_WORKER)))
+def plan_chunks(overhead_s: float, point_s: float, n: int, workers: int) -> ChunkPlan:
+    """Splits ``n`` points of ``point_s`` seconds each among ``workers`` whose tasks cost
+    ``overhead_s`` each: the guided schedule (:data:`GUIDE`) down to the least chunk that
+    keeps the overhead under :data:`OVERHEAD_BUDGET` of its work. A remainder below that
+    least joins the chunk before it."""
+    workers = max(1, workers)
+    least = max(1, math.ceil(overhead_s * (1 - OVERHEAD_BUDGET) / (OVERHEAD_BUDGET * max(point_s, 1e-12))))
     share = max(1, math.ceil(n / workers))
-    return ChunkPlan(
-        chunksize=min(max(want, balanced), share),
-        overhead_s=overhead,
-        point_s=point_s,
-        workers=workers,
-        capped=share < want,
-    )
+    if least >= share:
+        sizes = [share] * (n // share) + ([n % share] if n % share else [])
+        return ChunkPlan(tuple(sizes), least, overhead_s, point_s, workers, capped=least > share)
+    sizes = []
+    left = n
+    while left > 0:
+        size = max(least, math.ceil(left / (GUIDE * workers)))
+        if left - size < least:
+            size = left
+        sizes.append(size)
+        left -= size
+    return ChunkPlan(tuple(sizes), least, overhead_s, point_s, workers, capped=False)
 
 
 def _sendable(scene: Any) -> Any:
@@ -222,8 +215,8 @@ def _sendable(scene: Any) -> Any:
         return e
 
 
-#: Points per worker solved first, one per task, to time a point before chunks are sized
-#: (they are kept; the workers time them, so the calibration runs in parallel).
+#: Points of each worker's first task, which times them there; the sweep sizes its chunks
+#: from the first such task to return (its points are kept), while the others still run.
 CALIBRATION_POINTS = 2
 
 
@@ -297,45 +290,54 @@ def _sweep_executor(
             todo.append(i)
     cb, bar = _callbacks(progress, callback, n, "points", "hmem.sweep")
     done = n - len(todo)
+    futures: dict[concurrent.futures.Future[Any], tuple[list[int], bool]] = {}
+
+    def send(chunk: list[int], timed: bool) -> None:
+        task = _timed_chunk if timed else _sweep_chunk
+        futures[executor.submit(task, [scenes[i] for i in chunk], columns)] = (chunk, timed)
+
     try:
-        if todo and chunksize is None:
-            # The workers time a few points (kept), in parallel; chunks are sized from them.
-            workers = _workers(executor)
-            first, todo = todo[: CALIBRATION_POINTS * workers], todo[CALIBRATION_POINTS * workers :]
-            timed = [executor.submit(_timed_chunk, [scenes[i]], columns) for i in first]
-            try:
-                seconds = []
-                for i, future in zip(first, timed):
-                    dt, (r,) = future.result()
-                    out[i] = _placed(r, i)
-                    seconds.append(dt)
-            except BaseException:
-                for f in timed:
-                    f.cancel()
-                raise
-            done += len(first)
-            point_s = sorted(seconds)[len(seconds) // 2]
-            chunksize = plan_chunks(executor, point_s, len(todo), workers).chunksize
         if cb is not None:
             cb(done, n)
-        size = max(1, chunksize or 1)
-        chunks = [todo[k : k + size] for k in range(0, len(todo), size)]
-        futures = {
-            executor.submit(_sweep_chunk, [scenes[i] for i in chunk], columns): chunk
-            for chunk in chunks
-        }
-        try:
-            for future in concurrent.futures.as_completed(futures):
-                chunk = futures[future]
-                for i, r in zip(chunk, future.result()):
-                    out[i] = _placed(r, i)
-                done += len(chunk)
-                if cb is not None:
-                    cb(done, n)
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+        if todo and chunksize is None:
+            # Each worker first times a few points (kept); the first of these tasks back
+            # gives the time of a point and, the client's wait less the worker's time, the
+            # round trip of a task. The rest is planned from it while the others still run.
+            workers = _workers(executor)
+            k = CALIBRATION_POINTS
+            first, todo = todo[: k * workers], todo[k * workers :]
+            sent = time.perf_counter()
+            for j in range(0, len(first), k):
+                send(first[j : j + k], timed=True)
+            if todo:
+                done_first, _ = concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_COMPLETED)
+                waited = time.perf_counter() - sent
+                future = next(iter(done_first))
+                worker_s, _ = future.result()
+                chunk, _ = futures[future]
+                plan = plan_chunks(max(waited - worker_s, 0.0), worker_s / len(chunk), len(todo), workers)
+                sizes = list(plan.sizes)
+            else:
+                sizes = []
+        else:
+            size = max(1, chunksize or 1)
+            sizes = [min(size, len(todo) - k) for k in range(0, len(todo), size)]
+        at = 0
+        for size in sizes:
+            send(todo[at : at + size], timed=False)
+            at += size
+        for future in concurrent.futures.as_completed(list(futures)):
+            chunk, timed = futures[future]
+            got = future.result()
+            for i, r in zip(chunk, got[1] if timed else got):
+                out[i] = _placed(r, i)
+            done += len(chunk)
+            if cb is not None:
+                cb(done, n)
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        raise
     finally:
         if bar is not None:
             bar.close()

@@ -114,17 +114,20 @@ class Curve:
     def __len__(self) -> int: ...
 
 OVERHEAD_BUDGET: float
-TASKS_PER_WORKER: int
+GUIDE: int
 CALIBRATION_POINTS: int
 
 class ChunkPlan:
     """How :func:`sweep` splits points for an executor (see :func:`plan_chunks`)."""
 
-    chunksize: int
+    sizes: tuple[int, ...]
+    least: int
     overhead_s: float
     point_s: float
     workers: int
     capped: bool
+    @property
+    def chunksize(self) -> int: ...
     @property
     def overhead_share(self) -> float: ...
 
@@ -150,9 +153,7 @@ def sweep(
     callback: Callable[[int, int], Any] | None = None,
     chunksize: int | None = None,
 ) -> list[Result | Failure]: ...
-def plan_chunks(
-    executor: concurrent.futures.Executor, point_s: float, n: int, workers: int | None = None
-) -> ChunkPlan: ...
+def plan_chunks(overhead_s: float, point_s: float, n: int, workers: int) -> ChunkPlan: ...
 def scalar_columns() -> list[str]: ...
 def table(results: Iterable[Result | Failure]) -> dict[str, npt.NDArray[Any]]: ...
 def grid(
