@@ -113,7 +113,13 @@ fn summary_prints_one_json_object_and_writes_nothing() {
         assert!(s.get(key).is_some(), "summary lacks {key}: {s}");
     }
     assert!(s["wrinkled"].is_array());
-    assert!(s["stats"]["rhs_evals"].as_u64().unwrap() > 0);
+    // A scene at t = 0 is collocated by default: its work is Newton's, at some degree.
+    assert_eq!(s["solver"], "collocation");
+    assert!(s["stats"]["newton_iterations"].as_u64().unwrap() > 0, "{s}");
+    assert!(
+        s["stats"]["collocation_degree"].as_u64().unwrap() >= 6,
+        "{s}"
+    );
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
 

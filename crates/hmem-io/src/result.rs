@@ -13,7 +13,7 @@ use hmem_solver::ERROR_METHOD;
 use hmem_solver::{
     Curve, Equilibrium, Fields, History, HistoryOutcome, LimitPoint, Method, Outcome, Report,
 };
-use hmem_solver::{Wrinkling, ZONE_NAMES};
+use hmem_solver::{Discretisation, Wrinkling, ZONE_NAMES};
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
@@ -46,6 +46,8 @@ pub struct Summary {
     pub slack: Option<Vec<[f64; 2]>>,
     /// `flagged` or `relaxed` (docs/model.md §6).
     pub wrinkling: &'static str,
+    /// `shooting` or `collocation`: the scene's `solver`, or its default.
+    pub solver: &'static str,
     pub error_estimate: Option<f64>,
     /// Whether the error estimate is within the scene's tolerance (`null` without an
     /// estimate): `false` says that the tolerance was not reached.
@@ -56,12 +58,16 @@ pub struct Summary {
     pub history: Option<HistorySummary>,
 }
 
-/// Work counters of the t = 0 solve.
+/// Work counters of the t = 0 solve: the shots' integrator, and collocation's Newton.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SolveStats {
     pub accepted: usize,
     pub rejected: usize,
     pub rhs_evals: usize,
+    pub newton_iterations: usize,
+    pub collocation_residuals: usize,
+    /// The largest polynomial degree of the collocation solves (0 if none).
+    pub collocation_degree: usize,
 }
 
 /// The keys a history adds to the [`Summary`].
@@ -131,6 +137,7 @@ impl Summary {
             wrinkled: Some(report.wrinkled.clone()),
             slack: Some(report.slack.clone()),
             wrinkling: wrinkling_name(scene),
+            solver: solver_name(scene),
             error_estimate: Some(report.error_estimate),
             within_tolerance: Some(report.error_estimate <= scene.tolerance),
             error_method: ERROR_METHOD,
@@ -138,6 +145,9 @@ impl Summary {
                 accepted: report.stats.accepted,
                 rejected: report.stats.rejected,
                 rhs_evals: report.stats.rhs_evals,
+                newton_iterations: report.collocation.iterations,
+                collocation_residuals: report.collocation.residuals,
+                collocation_degree: report.collocation.degree,
             }),
             history: None,
         }
@@ -164,6 +174,7 @@ impl Summary {
                     wrinkled: None,
                     slack: None,
                     wrinkling: wrinkling_name(scene),
+                    solver: solver_name(scene),
                     error_estimate: None,
                     within_tolerance: None,
                     error_method: ERROR_METHOD,
@@ -346,6 +357,15 @@ fn snapshot_name(outputs: &[f64], t: f64) -> String {
 }
 
 /// The name of the scene's (validated) treatment of compression.
+fn solver_name(scene: &Scene) -> &'static str {
+    scene
+        .solver
+        .as_deref()
+        .and_then(Discretisation::from_name)
+        .unwrap_or_else(|| crate::validate::default_solver(scene.time.is_some()))
+        .name()
+}
+
 fn wrinkling_name(scene: &Scene) -> &'static str {
     scene
         .wrinkling

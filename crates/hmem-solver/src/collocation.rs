@@ -71,7 +71,7 @@ impl Discretisation {
 }
 
 /// Work counters of collocation solves, summed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CollocationStats {
     /// Newton iterations (each one Jacobian, one LU and one solve).
     pub iterations: usize,
@@ -81,6 +81,20 @@ pub struct CollocationStats {
     pub degree: usize,
     /// Solves that did not converge to the stable branch (the caller then shoots).
     pub failures: usize,
+    /// The largest relative tail of the accepted equilibria and limit points: their
+    /// truncation error relative to the strain and the load (0 if none).
+    pub tail: f64,
+}
+
+impl std::ops::AddAssign for CollocationStats {
+    /// Sums the counters; the degree is the largest of the two.
+    fn add_assign(&mut self, o: Self) {
+        self.iterations += o.iterations;
+        self.residuals += o.residuals;
+        self.degree = self.degree.max(o.degree);
+        self.failures += o.failures;
+        self.tail = self.tail.max(o.tail);
+    }
 }
 
 /// The largest degree tried, and the smallest first one.
@@ -372,6 +386,34 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         None
     }
 
+    /// Counts an accepted equilibrium or limit point: its degree and its relative tail.
+    fn accepted(&self, sol: &Solution) {
+        let tail = Self::relative_tail(sol);
+        self.count(|s| {
+            s.degree = sol.basis.n;
+            s.tail = s.tail.max(tail);
+        });
+    }
+
+    /// The last two Chebyshev coefficients of a and of b over the strain and the load they
+    /// describe ([`Self::sizes`]), the larger: the truncation error relative to the
+    /// deformation. The relative errors of pole stretch, pole height and volume were
+    /// measured below it (at P = 0.001, 0.6 and 1.8, degree 6: 1.7e-6 against 1.6e-5, 2.4e-7
+    /// against 8.9e-6, 5.2e-6 against 7.4e-4), where a second resolution at the same degree
+    /// sees no change: it is the floor of a collocated solve's error estimate.
+    fn relative_tail(sol: &Solution) -> f64 {
+        let m = sol.basis.len();
+        let sizes = Self::sizes(&sol.u);
+        [&sol.u[..m], &sol.u[m..]]
+            .iter()
+            .zip(sizes)
+            .map(|(v, size)| {
+                let c = sol.basis.coefficients(v);
+                c[m - 2].abs().max(c[m - 1].abs()) / size
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// The largest of the last two Chebyshev coefficients of a and b: the truncation error.
     fn tail(sol: &Solution) -> f64 {
         let m = sol.basis.len();
@@ -439,7 +481,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             self.count(|s| s.failures += 1);
         }
         let sol = sol?;
-        self.count(|s| s.degree = sol.basis.n);
+        self.accepted(&sol);
         self.state(&sol, p, grid)
     }
 

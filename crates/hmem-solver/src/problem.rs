@@ -58,7 +58,8 @@ pub struct Problem {
 /// How the error estimate was obtained.
 pub const ERROR_METHOD: &str = "second resolution: the same solve at a 10x looser tolerance; the estimate is the largest \
      relative change of pole stretch, pole height, volume and limit pressure (conservative); \
-     above tolerance 0.01, twice the change against a 10x tighter solve";
+     above tolerance 0.01, twice the change against a 10x tighter solve; for a collocated equilibrium and \
+     limit point at least their last Chebyshev coefficients relative to their strain and load";
 
 /// The solution of a [`Problem`].
 #[derive(Clone, Debug, PartialEq)]
@@ -72,7 +73,10 @@ pub struct Report {
     pub slack: Vec<[f64; 2]>,
     /// Estimated relative error of the reported scalars (see [`ERROR_METHOD`]).
     pub error_estimate: f64,
+    /// The shots' work (none for a scene collocation solved throughout).
     pub stats: Stats,
+    /// The collocation solves' work (none for a shot scene).
+    pub collocation: CollocationStats,
 }
 
 /// A point of the equilibrium curve.
@@ -180,7 +184,7 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
     ) -> Result<(Equilibrium, LimitPoint), SolverError> {
         let grid = output_grid(problem.output_points);
         solve_at(problem, &self.membrane(problem), problem.tolerance, &grid)
-            .map(|(eq, limit, _)| (eq, limit))
+            .map(|(eq, limit, _, _)| (eq, limit))
     }
 
     fn equilibrium(
@@ -436,6 +440,13 @@ fn scan_start<M: MagnetTerm>(s: &Shooting<'_, M, Unrelaxed>) -> f64 {
     }
 }
 
+/// Adds the work of the collocation solver `c` to `s`'s counters.
+fn tally<M: MagnetTerm>(s: &Shooting<'_, M, Unrelaxed>, c: &Collocation<'_, M, Unrelaxed>) {
+    let mut total = s.collocation.get();
+    total += c.stats.get();
+    s.collocation.set(total);
+}
+
 /// The limit point by `solver`: by collocation's extended system where it applies (flagged
 /// wrinkles), shooting's scan otherwise and wherever the extended system does not converge.
 fn limit_point_by<M: MagnetTerm>(
@@ -444,7 +455,9 @@ fn limit_point_by<M: MagnetTerm>(
 ) -> Result<LimitPoint, SolverError> {
     if solver == Discretisation::Collocation {
         let c = Collocation::new(s.meridian.clone(), s.tol);
-        if let Some((limit, _)) = c.limit_point(scan_start(s)) {
+        let found = c.limit_point(scan_start(s));
+        tally(s, &c);
+        if let Some((limit, _)) = found {
             return Ok(limit);
         }
     }
@@ -466,7 +479,9 @@ fn load_controlled<M: MagnetTerm>(
     let below = limit.is_none_or(|l| p < l.pressure);
     if solver == Discretisation::Collocation && p > 0.0 && below {
         let c = Collocation::new(s.meridian.clone(), s.tol);
-        if let Some(eq) = c.equilibrium_at(p, limit, hint, grid) {
+        let found = c.equilibrium_at(p, limit, hint, grid);
+        tally(s, &c);
+        if let Some(eq) = found {
             return Ok(eq);
         }
     }
@@ -510,7 +525,9 @@ fn controlled<M: MagnetTerm>(
             }
             if solver == Discretisation::Collocation {
                 let c = Collocation::new(s.meridian.clone(), s.tol);
-                if let Some(eq) = c.pressure_at(l0, None, grid) {
+                let found = c.pressure_at(l0, None, grid);
+                tally(s, &c);
+                if let Some(eq) = found {
                     return Ok(eq);
                 }
             }
@@ -569,17 +586,17 @@ fn solve_at<M: MagnetTerm>(
     m: &Membrane<M>,
     tol: f64,
     grid: &[f64],
-) -> Result<(Equilibrium, LimitPoint, Stats), SolverError> {
+) -> Result<(Equilibrium, LimitPoint, Stats, CollocationStats), SolverError> {
     with_shooting(problem, m, tol, |s| {
         let limit = limit_point_by(s, problem.solver)?;
         let eq = controlled(s, problem.solver, problem.control, Some(&limit), None, grid)?;
-        Ok((eq, limit, s.stats.get()))
+        Ok((eq, limit, s.stats.get(), s.collocation.get()))
     })
 }
 
 fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Report, SolverError> {
     let grid = uniform_grid(problem.output_points);
-    let (eq, limit, mut stats) = solve_at(problem, m, problem.tolerance, &grid)?;
+    let (eq, limit, mut stats, mut collocation) = solve_at(problem, m, problem.tolerance, &grid)?;
     // Above 0.01 a 10x looser solve would break the tolerance rule: the comparison is then
     // with a 10x tighter one. Its own error is at most a quarter of the reported one's (the
     // error is of first order in the tolerance, order ≥ 0.6 as the tests measure), so twice
@@ -590,8 +607,12 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
     } else {
         (0.1 * tol, 2.0)
     };
-    let (eq2, limit2, stats2) = solve_at(problem, m, other, &[1.0])?;
+    let (eq2, limit2, stats2, collocation2) = solve_at(problem, m, other, &[1.0])?;
     stats += stats2;
+    // The collocated equilibrium's and limit point's own truncation error (0 if they were
+    // shot): a second resolution at the same polynomial degree cannot see it.
+    let tail = collocation.tail;
+    collocation += collocation2;
     let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(1e-300);
     let error_estimate = [
         rel(eq.pole_stretch, eq2.pole_stretch),
@@ -603,6 +624,7 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
     .filter(|e| e.is_finite())
     .fold(0.0, f64::max)
         * factor;
+    let error_estimate = error_estimate.max(tail);
     // Both solves share the precision of the stretches, which a second resolution cannot
     // see: it bounds the estimate from below for a nearly flat membrane.
     let error_estimate = error_estimate.max(with_shooting(problem, m, tol, |s| {
@@ -615,6 +637,7 @@ fn solve_with<M: MagnetTerm>(problem: &Problem, m: &Membrane<M>) -> Result<Repor
         limit,
         error_estimate,
         stats,
+        collocation,
     })
 }
 

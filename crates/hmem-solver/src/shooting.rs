@@ -13,6 +13,7 @@ use hmem_physics::MagnetTerm;
 
 use std::cell::Cell;
 
+use crate::collocation::CollocationStats;
 use crate::error::{ErrorKind, SolverError};
 use crate::internal::InternalState;
 use crate::meridian::{Meridian, Param, Recorded, RimSensitivity, RimState, TENSION_SCALE};
@@ -32,6 +33,9 @@ pub struct Shooting<'a, M: MagnetTerm, F: InternalState> {
     pub tol: f64,
     /// Work counters, summed over every shot.
     pub stats: std::cell::Cell<Stats>,
+    /// Work counters of the collocation solves tried with this problem before (or instead
+    /// of) shooting (`problem.rs`), summed.
+    pub collocation: std::cell::Cell<CollocationStats>,
     /// A fold close to this problem's (a creep history's last), where a load-controlled
     /// solve that needs the limit point for its bracket starts looking.
     pub near_fold: Option<LimitPoint>,
@@ -45,6 +49,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             meridian,
             tol,
             stats: Default::default(),
+            collocation: Default::default(),
             near_fold: None,
         })
     }
@@ -635,6 +640,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Shooting<'a, M, F> {
             meridian: self.meridian.clone(),
             tol: COARSE,
             stats: Default::default(),
+            collocation: Default::default(),
             near_fold: self.near_fold,
         };
         let l0 = coarse

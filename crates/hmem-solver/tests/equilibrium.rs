@@ -4,7 +4,7 @@ mod common;
 
 use common::{hyper, viscous, with_magnet};
 use hmem_physics::MagnetModel;
-use hmem_solver::{Control, solve};
+use hmem_solver::{Control, Discretisation, solve};
 
 #[test]
 fn flat_state_at_zero_pressure_for_any_prestretch_and_model() {
@@ -205,12 +205,24 @@ fn the_reported_limit_pressure_is_accepted_as_a_pressure() {
 }
 
 /// At the loosest tolerances the error estimate is not clamped to zero: it bounds the true
-/// error (against a tolerance-1e-11 reference) from 0.1 to 0.01.
+/// error (against a tolerance-1e-11 shot) from 0.1 to 0.01, shot or collocated (whose
+/// degree is the same at all four, so that a second resolution sees no change: its own
+/// truncation error is the floor), at P = 0.001, 0.9 and 1.8.
 #[test]
 fn the_error_estimate_bounds_the_error_at_loose_tolerances() {
-    let reference = solve(&hyper(1.0, 0.9, 1e-11)).unwrap();
-    for tol in [0.1, 0.05, 0.02, 0.01] {
-        let r = solve(&hyper(1.0, 0.9, tol)).unwrap();
+    for (p, tol, solver) in [1e-3, 0.9, 1.8]
+        .into_iter()
+        .flat_map(|p| [0.1, 0.05, 0.02, 0.01].map(|tol| (p, tol)))
+        .flat_map(|(p, tol)| {
+            [Discretisation::Shooting, Discretisation::Collocation].map(|d| (p, tol, d))
+        })
+    {
+        let reference = solve(&hyper(1.0, p, 1e-11)).unwrap();
+        let r = solve(&hmem_solver::Problem {
+            solver,
+            ..hyper(1.0, p, tol)
+        })
+        .unwrap();
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
         let error = [
             rel(r.equilibrium.pole_height, reference.equilibrium.pole_height),
@@ -222,10 +234,10 @@ fn the_error_estimate_bounds_the_error_at_loose_tolerances() {
         ]
         .into_iter()
         .fold(0.0, f64::max);
-        assert!(r.error_estimate > 0.0, "tol {tol}");
+        assert!(r.error_estimate > 0.0, "P {p}, tol {tol}, {solver:?}");
         assert!(
             r.error_estimate >= error,
-            "tol {tol}: estimate {} < error {error}",
+            "P {p}, tol {tol}, {solver:?}: estimate {} < error {error}",
             r.error_estimate
         );
     }
@@ -406,14 +418,17 @@ fn the_error_estimate_bounds_the_error_on_the_hard_cases() {
         wrinkled,
     ];
     for case in cases {
-        let at = |tol: f64| {
+        let at = |tol: f64, solver: Discretisation| {
             let mut p = case.clone();
             p.tolerance = tol;
+            p.solver = solver;
             solve(&p).unwrap()
         };
-        let reference = at(1e-13);
-        for tol in [1e-2, 1e-4, 1e-6, 1e-8] {
-            let r = at(tol);
+        let reference = at(1e-13, Discretisation::Shooting);
+        for (tol, solver) in [1e-2, 1e-4, 1e-6, 1e-8].into_iter().flat_map(|tol| {
+            [Discretisation::Shooting, Discretisation::Collocation].map(|d| (tol, d))
+        }) {
+            let r = at(tol, solver);
             let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
             let (e, re) = (&r.equilibrium, &reference.equilibrium);
             let error = [
@@ -426,7 +441,7 @@ fn the_error_estimate_bounds_the_error_on_the_hard_cases() {
             .fold(0.0, f64::max);
             assert!(
                 r.error_estimate >= error,
-                "{}, tol {tol}: estimate {} < error {error}",
+                "{}, tol {tol}, {solver:?}: estimate {} < error {error}",
                 case.state(),
                 r.error_estimate
             );

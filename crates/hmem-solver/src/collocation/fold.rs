@@ -307,7 +307,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             self.count(|s| s.failures += 1);
         }
         let cs = cs?;
-        self.count(|s| s.degree = cs.sol.basis.n);
+        self.accepted(&cs.sol);
         self.state(&cs.sol, cs.p, grid)
     }
 
@@ -460,7 +460,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         if !(l0 > k && f.p > 0.0) {
             return None;
         }
-        self.count(|s| s.degree = f.sol.basis.n);
+        self.accepted(&f.sol);
         let eq = self.state(&f.sol, f.p, &[])?;
         Some((
             LimitPoint {
