@@ -8,16 +8,22 @@
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! valgrind --tool=callgrind target/release/examples/profile wrinkled relaxed  # 100 × (P = 0.6, qu2024 κ = 1.3)
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium qu2024 free collocation 1e-8
+//! valgrind --tool=callgrind target/release/examples/profile sweep collocation 1e-6 once
 //! ```
 //!
 //! `equilibrium` takes a model, a fibre, a discretisation (`shooting`, `collocation`) and a
 //! tolerance (default 1e-6), and prints the pole height's error against a 1e-12 shot.
+//!
+//! `sweep` takes a discretisation and a tolerance: the bench's 41 × 41 sweep of volumes (qu2024
+//! κ ∈ [−0.1, 0.1], P ∈ [0.1, 1.2]), timed, with the worst relative error of its volumes against
+//! the same sweep shot at 1e-10 (with `once`, one sweep alone, untimed: what callgrind counts).
 //!
 //! `crates/hmem-bench/README.md` ("Fixed workloads under callgrind") lists their counts.
 
 use hmem_physics::{Fibre, MagnetModel, Material, MaxwellBranch, Wrinkling};
 use hmem_solver::{
     Control, Discretisation, HistorySpec, Magnet, Method, Problem, Program, equilibrium, history,
+    sweep,
 };
 
 /// The creep history at pressure `p` to t* = 40 (P = 1.0 loses equilibrium at t_c = 12.75):
@@ -94,9 +100,97 @@ fn one_reference(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
     Ok(equilibrium(&problem, None)?.pole_height)
 }
 
+/// The volumes of the bench's 41 × 41 sweep, coupling-major.
+fn sweep_volumes(
+    solver: Discretisation,
+    tolerance: f64,
+) -> Result<Vec<f64>, Box<dyn std::error::Error>> {
+    let n = 41;
+    let grid = |lo: f64, hi: f64| -> Vec<f64> {
+        (0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let base = Problem {
+        wrinkling: Wrinkling::Flagged,
+        solver,
+        prestretch: 1.0,
+        control: Control::Pressure(0.1),
+        material: Material::hyperelastic(),
+        magnet: Some(Magnet::new(MagnetModel::Qu2024, 0.0)),
+        tolerance,
+        output_points: 0,
+    };
+    let points = sweep(&base, &grid(0.1, 1.2), &grid(-0.1, 0.1), Method::Adaptive)?;
+    Ok(points
+        .into_iter()
+        .map(|p| p.state.map(|s| s.volume))
+        .collect::<Result<_, _>>()?)
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let which = args.first().cloned().unwrap_or_else(|| "creep".into());
+    // `sweep [SOLVER [TOL]]`: collocation at 1e-6 by default.
+    if which == "sweep" {
+        let solver = match args.get(1) {
+            Some(name) => {
+                Discretisation::from_name(name).ok_or(format!("unknown solver `{name}`"))?
+            }
+            None => Discretisation::Collocation,
+        };
+        let tol: f64 = args.get(2).map_or(Ok(1e-6), |a| a.parse())?;
+        if args.get(3).is_some_and(|a| a == "once") {
+            // One sweep alone, what callgrind counts.
+            let volumes = sweep_volumes(solver, tol)?;
+            println!("sweep: corner volume {:.15}", volumes[volumes.len() - 1]);
+            return Ok(());
+        }
+        if args.get(3).is_some_and(|a| a == "stats") {
+            // The continuation's counters, column by column (serially).
+            let mut total = hmem_solver::ContinuationStats::default();
+            for j in 0..41 {
+                let problem = Problem {
+                    wrinkling: Wrinkling::Flagged,
+                    solver,
+                    prestretch: 1.0,
+                    control: Control::Pressure(0.1),
+                    material: Material::hyperelastic(),
+                    magnet: Some(Magnet::new(MagnetModel::Qu2024, -0.1 + 0.005 * j as f64)),
+                    tolerance: tol,
+                    output_points: 0,
+                };
+                let pressures: Vec<f64> = (0..41).map(|i| 0.1 + 1.1 * i as f64 / 40.0).collect();
+                let (_, st) = hmem_solver::equilibria_continued(&problem, &pressures);
+                total.chord += st.chord;
+                total.iterations += st.iterations;
+                total.refactorisations += st.refactorisations;
+                total.fresh += st.fresh;
+            }
+            println!("{total:?}");
+            return Ok(());
+        }
+        let reference = sweep_volumes(Discretisation::Shooting, 1e-10)?;
+        // The best of a few runs: the machine is shared.
+        let mut best = f64::INFINITY;
+        let mut volumes = Vec::new();
+        for _ in 0..5 {
+            let start = std::time::Instant::now();
+            volumes = sweep_volumes(solver, tol)?;
+            best = best.min(start.elapsed().as_secs_f64());
+        }
+        let worst = volumes
+            .iter()
+            .zip(&reference)
+            .map(|(v, r)| (v / r - 1.0).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "sweep {} tol {tol:.0e}: best of 5 {:.2} ms, worst relative error of the volume {worst:.1e}",
+            solver.name(),
+            best * 1e3
+        );
+        return Ok(());
+    }
     // `wrinkled flagged|relaxed`: the paper's Fig. 11 scene at 0.1 T, wrinkled from R = 0.87.
     if which == "wrinkled" {
         let wrinkling = args

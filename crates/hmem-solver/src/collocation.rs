@@ -19,6 +19,7 @@
 
 mod basis;
 mod chord;
+mod continuation;
 mod fold;
 mod lu;
 
@@ -36,6 +37,8 @@ use lu::Lu;
 
 pub(crate) use chord::Chord;
 pub use chord::ChordStats;
+pub(crate) use continuation::Continuation;
+pub use continuation::ContinuationStats;
 pub use fold::FoldState;
 
 /// How the meridian equations are discretised (scene key `solver`, docs/scene.md).

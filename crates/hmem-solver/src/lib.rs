@@ -44,7 +44,9 @@ mod stepper;
 mod study;
 mod sweep;
 
-pub use collocation::{Collocation, CollocationStats, Discretisation, FoldState};
+pub use collocation::{
+    Collocation, CollocationStats, ContinuationStats, Discretisation, FoldState,
+};
 pub use error::{ErrorKind, SolverError};
 pub use history::{
     History, HistoryPoint, HistorySpec, HistoryStats, Instability, WRINKLED_NAME, ZONE_NAMES,
@@ -56,8 +58,8 @@ pub use method::Method;
 pub use number::{Number, number};
 pub use problem::{
     Control, Curve, CurvePoint, ERROR_METHOD, Problem, Report, check_history, curve, curve_until,
-    equilibrium, equilibrium_collocated, equilibrium_paper, history, history_from, history_until,
-    limit_point, limit_point_collocated, solve, solve_with_limit,
+    equilibria_continued, equilibrium, equilibrium_collocated, equilibrium_paper, history,
+    history_from, history_until, limit_point, limit_point_collocated, solve, solve_with_limit,
 };
 pub use program::Program;
 pub use rk::Stats;

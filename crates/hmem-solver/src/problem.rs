@@ -10,7 +10,9 @@ use hmem_physics::{
     Fibre, Magnet, MagnetTerm, MagnetVisitor, Material, Membrane, Wrinkling, visit_magnet,
 };
 
-use crate::collocation::{Collocation, CollocationStats, Discretisation};
+use crate::collocation::{
+    Collocation, CollocationStats, Continuation, ContinuationStats, Discretisation,
+};
 use crate::creep::Adaptive;
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec};
@@ -100,6 +102,11 @@ trait TypedSolver {
     fn equilibrium(&self, problem: &Problem, hint: Option<f64>)
     -> Result<Equilibrium, SolverError>;
     fn limit_point(&self, problem: &Problem) -> Result<LimitPoint, SolverError>;
+    fn continued(
+        &self,
+        problem: &Problem,
+        pressures: &[f64],
+    ) -> (Vec<Result<Equilibrium, SolverError>>, ContinuationStats);
     fn collocated(&self, problem: &Problem)
     -> Result<(Equilibrium, CollocationStats), SolverError>;
     fn limit_collocated(
@@ -189,6 +196,14 @@ impl<M: MagnetTerm> TypedSolver for ForMagnet<M> {
         hint: Option<f64>,
     ) -> Result<Equilibrium, SolverError> {
         equilibrium_with(problem, &self.membrane(problem), hint)
+    }
+
+    fn continued(
+        &self,
+        problem: &Problem,
+        pressures: &[f64],
+    ) -> (Vec<Result<Equilibrium, SolverError>>, ContinuationStats) {
+        continued_with(problem, &self.membrane(problem), pressures)
     }
 
     fn slack_when_flat(&self, problem: &Problem) -> Result<bool, SolverError> {
@@ -339,6 +354,75 @@ pub fn equilibrium(problem: &Problem, hint: Option<f64>) -> Result<Equilibrium, 
     typed(problem)
         .equilibrium(problem, hint)
         .map_err(|e| e.for_state(|| problem.state()))
+}
+
+/// The load-controlled equilibria of `problem` at each of `pressures` in turn (its control is
+/// ignored), each as [`equilibrium`] finds it with `problem.solver` collocation, but continued
+/// from the points before it (`collocation::continuation`): what a sweep's column needs. No
+/// fields; a point collocation does not solve shoots, as in [`equilibrium`], and a failed
+/// point carries its error. With the work counters of the continuation.
+pub fn equilibria_continued(
+    problem: &Problem,
+    pressures: &[f64],
+) -> (Vec<Result<Equilibrium, SolverError>>, ContinuationStats) {
+    let (eqs, stats) = typed(problem).continued(problem, pressures);
+    let named = eqs
+        .into_iter()
+        .zip(pressures)
+        .map(|(eq, &p)| {
+            eq.map_err(|e| {
+                e.for_state(|| {
+                    Problem {
+                        control: Control::Pressure(p),
+                        ..problem.clone()
+                    }
+                    .state()
+                })
+            })
+        })
+        .collect();
+    (named, stats)
+}
+
+fn continued_with<M: MagnetTerm>(
+    problem: &Problem,
+    m: &Membrane<M>,
+    pressures: &[f64],
+) -> (Vec<Result<Equilibrium, SolverError>>, ContinuationStats) {
+    let mut stats = ContinuationStats::default();
+    let eqs = with_shooting(problem, m, problem.tolerance, |s| {
+        let c = Collocation::new(s.meridian.clone(), s.tol);
+        let mut path: Option<Continuation> = None;
+        let mut hint = None;
+        let mut slack = None;
+        Ok(pressures
+            .iter()
+            .map(|&p| {
+                // As `controlled` under load control, with the collocation continued.
+                let eq = if p != 0.0
+                    && p.abs() < small_strain::NODE_PRESSURE
+                    && *slack.get_or_insert_with(|| small_strain::slack_when_flat(s))
+                {
+                    small_strain::under_pressure(s, p.abs(), None, &[])
+                } else {
+                    rules::pressure(p.abs()).and_then(|p| {
+                        match c.continued(p, &mut path, &mut stats) {
+                            Some(eq) => Ok(eq),
+                            None => s.equilibrium_at(p, None, hint, &[]),
+                        }
+                    })
+                }
+                .map(|eq| if p < 0.0 { eq.mirrored() } else { eq });
+                // ±P share a pole stretch (mirror images), so any solved point is a warm start.
+                hint = eq.as_ref().ok().map(|eq| eq.pole_stretch);
+                eq
+            })
+            .collect())
+    });
+    match eqs {
+        Ok(eqs) => (eqs, stats),
+        Err(e) => (pressures.iter().map(|_| Err(e.clone())).collect(), stats),
+    }
 }
 
 /// The load-controlled equilibrium by collocation alone, whatever `problem.solver` says, with

@@ -13,7 +13,8 @@ use crate::method::Method;
 use crate::rules::Input;
 use hmem_physics::Magnet;
 
-use crate::problem::{Control, Problem, equilibrium, equilibrium_paper};
+use crate::collocation::Discretisation;
+use crate::problem::{Control, Problem, equilibria_continued, equilibrium, equilibrium_paper};
 
 /// The scalars of one equilibrium of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,6 +61,22 @@ fn column(base: &Problem, pressures: &[f64], coupling: f64, method: Method) -> V
         magnet: base.magnet.map(|m| Magnet { coupling, ..m }),
         ..base.clone()
     };
+    if method == Method::Adaptive && problem.solver == Discretisation::Collocation {
+        let (states, _) = equilibria_continued(&problem, pressures);
+        return states
+            .into_iter()
+            .zip(pressures)
+            .map(|(eq, &pressure)| SweepPoint {
+                pressure,
+                coupling,
+                state: eq.map(|eq| SweepState {
+                    pole_stretch: eq.pole_stretch,
+                    pole_height: eq.pole_height,
+                    volume: eq.volume,
+                }),
+            })
+            .collect();
+    }
     let mut hint = None;
     pressures
         .iter()
