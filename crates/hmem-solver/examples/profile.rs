@@ -162,10 +162,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
                 let pressures: Vec<f64> = (0..41).map(|i| 0.1 + 1.1 * i as f64 / 40.0).collect();
                 let (_, st) = hmem_solver::equilibria_continued(&problem, &pressures);
-                total.chord += st.chord;
-                total.iterations += st.iterations;
-                total.refactorisations += st.refactorisations;
+                total.continued += st.continued;
+                total.raised += st.raised;
                 total.fresh += st.fresh;
+                total.iterations += st.iterations;
+                total.residuals += st.residuals;
             }
             println!("{total:?}");
             return Ok(());

@@ -322,7 +322,18 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
     }
 
     /// Newton at one degree from `u`; the solution, or `None` if it does not converge.
-    fn newton(&self, basis: Basis, mut u: Vec<f64>, p: f64) -> Option<Solution> {
+    fn newton(&self, basis: Basis, u: Vec<f64>, p: f64) -> Option<Solution> {
+        self.newton_tangent(basis, u, p).map(|(sol, _)| sol)
+    }
+
+    /// [`Self::newton`], with the tangent du/dP along the branch from the last factorisation
+    /// (what a continuation in P extrapolates with).
+    fn newton_tangent(
+        &self,
+        basis: Basis,
+        mut u: Vec<f64>,
+        p: f64,
+    ) -> Option<(Solution, Vec<f64>)> {
         let m = basis.len();
         let mut pts = self.points(&basis, &u, p, None)?;
         let mut res = self.residual(&basis, &u, &pts);
@@ -363,13 +374,14 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                         rp[m + j] = pts[j].f_p[1];
                     }
                 }
-                let dl0_dp = lu.solve(&rp)[0];
-                return Some(Solution {
+                let tangent = lu.solve(&rp);
+                let sol = Solution {
                     basis,
                     u,
                     points: pts,
-                    dl0_dp,
-                });
+                    dl0_dp: tangent[0],
+                };
+                return Some((sol, tangent));
             }
         }
         None
@@ -472,7 +484,17 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                 break;
             }
         }
-        let mut sol = sol?;
+        self.raised(sol?, p, stable)
+    }
+
+    /// `sol`, or the solution at the degree its coefficients' decay asks for if its tail is
+    /// above the bar (on the branch `stable` accepts); `None` past [`MAX_DEGREE`].
+    fn raised(
+        &self,
+        mut sol: Solution,
+        p: f64,
+        stable: impl Fn(&Solution) -> bool,
+    ) -> Option<Solution> {
         loop {
             let tail = Self::tail(&sol);
             let n = sol.basis.n;
@@ -489,7 +511,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                 .min(MAX_DEGREE);
             let basis = Basis::new(next);
             let u = Self::interpolated(&sol, &basis);
-            sol = self.newton(basis, u, p).filter(stable)?;
+            sol = self.newton(basis, u, p).filter(&stable)?;
         }
     }
 

@@ -395,7 +395,7 @@ fn continued_with<M: MagnetTerm>(
         let mut path: Option<Continuation> = None;
         let mut hint = None;
         let mut slack = None;
-        Ok(pressures
+        let eqs = pressures
             .iter()
             .map(|&p| {
                 // As `controlled` under load control, with the collocation continued.
@@ -417,7 +417,11 @@ fn continued_with<M: MagnetTerm>(
                 hint = eq.as_ref().ok().map(|eq| eq.pole_stretch);
                 eq
             })
-            .collect())
+            .collect();
+        let work = c.stats.get();
+        stats.iterations = work.iterations;
+        stats.residuals = work.residuals;
+        Ok(eqs)
     });
     match eqs {
         Ok(eqs) => (eqs, stats),
