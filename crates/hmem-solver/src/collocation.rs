@@ -126,6 +126,22 @@ struct Point {
     f_p: [f64; 2],
     /// z'/R = λ1 sin φ / R (its limit at the pole).
     slope: f64,
+    /// The b and P the state was inverted at (a is `local.l2`), and ∂λ1/∂(a, b, P): the
+    /// inversion at a nearby (a, b, P) starts from the linearised λ1, one energy evaluation
+    /// from the answer after a Newton step instead of two or three.
+    b: f64,
+    p: f64,
+    l1_abp: [f64; 3],
+}
+
+impl Point {
+    /// λ1 at (a, b, P) to first order from this state (its own λ1 if that is not positive).
+    fn guess(&self, a: f64, b: f64, p: f64) -> f64 {
+        let [la, lb, lp] = self.l1_abp;
+        let l1 = self.local.l1;
+        let g = l1 + la * (a - self.local.l2) + lb * (b - self.b) + lp * (p - self.p);
+        if g > 0.0 && g.is_finite() { g } else { l1 }
+    }
 }
 
 /// The local inversion at radius `radius` for (a, b) at pressure `p` and its linearisation:
@@ -198,6 +214,9 @@ fn point<M: MagnetTerm, F: InternalState>(
         f_b: outputs(dx_db.0, dx_db.1, 0.0, 0.0),
         f_p: outputs(dx_dp.0, dx_dp.1, 0.0, 1.0),
         slope,
+        b,
+        p,
+        l1_abp: [dx_da.0, dx_db.0, dx_dp.0],
     })
 }
 
@@ -256,21 +275,21 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         self.count(|s| s.residuals += 1);
         let m = basis.len();
         let mut xi = vec![1.0; self.meridian.field.len()];
-        (0..m)
-            .map(|j| {
-                let g = guess.map_or(u[j], |g| g[j].local.l1);
-                point(
-                    &self.meridian,
-                    basis.radius[j],
-                    u[j],
-                    u[m + j],
-                    p,
-                    &mut xi,
-                    g,
-                    exact,
-                )
-            })
-            .collect()
+        let mut pts = Vec::with_capacity(m);
+        for j in 0..m {
+            let g = guess.map_or(u[j], |g| g[j].guess(u[j], u[m + j], p));
+            pts.push(point(
+                &self.meridian,
+                basis.radius[j],
+                u[j],
+                u[m + j],
+                p,
+                &mut xi,
+                g,
+                exact,
+            )?);
+        }
+        Some(pts)
     }
 
     /// The collocation residual: rows 0..m are r' = λ1 cos φ at each node, row m the rim
@@ -323,19 +342,21 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
 
     /// Newton at one degree from `u`; the solution, or `None` if it does not converge.
     fn newton(&self, basis: Basis, u: Vec<f64>, p: f64) -> Option<Solution> {
-        self.newton_tangent(basis, u, p).map(|(sol, _)| sol)
+        self.newton_tangent(basis, u, p, None).map(|(sol, _)| sol)
     }
 
     /// [`Self::newton`], with the tangent du/dP along the branch from the last factorisation
-    /// (what a continuation in P extrapolates with).
+    /// (what a continuation in P extrapolates with), its inversions started from the nodal
+    /// states `near` (of a nearby solution at this degree) if given.
     fn newton_tangent(
         &self,
         basis: Basis,
         mut u: Vec<f64>,
         p: f64,
+        near: Option<&[Point]>,
     ) -> Option<(Solution, Vec<f64>)> {
         let m = basis.len();
-        let mut pts = self.points(&basis, &u, p, None)?;
+        let mut pts = self.points(&basis, &u, p, near)?;
         let mut res = self.residual(&basis, &u, &pts);
         let norm = |r: &[f64]| r.iter().fold(0.0_f64, |n, x| n.max(x.abs()));
         // Quadratic convergence leaves an error ~ step² after a step this small: 1000× below

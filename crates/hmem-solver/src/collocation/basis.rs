@@ -4,11 +4,18 @@
 //! The nodes are those of [`crate::radial::Nodes`] (s_j = (1 − cos(jπ/n))/2, increasing from
 //! the pole), so interpolation and coefficients are that module's.
 
+use std::ops::Deref;
+use std::sync::Arc;
+
 use crate::radial::Nodes;
 
-/// `n + 1` nodes in s, their radii, and d/ds on them.
+/// `n + 1` nodes in s, their radii, and d/ds on them: shared, so that a solution keeps its
+/// basis for the cost of a reference count (a continuation's every point has one).
 #[derive(Clone)]
-pub(crate) struct Basis {
+pub(crate) struct Basis(Arc<Tables>);
+
+/// The tables of a [`Basis`].
+pub(crate) struct Tables {
     /// Degree n (the number of nodes is n + 1).
     pub n: usize,
     pub s: Vec<f64>,
@@ -60,16 +67,25 @@ impl Basis {
                     scale * sign * w * (k as f64 * j as f64 * pi / n as f64).cos();
             }
         }
-        Self {
+        Self(Arc::new(Tables {
             n,
             radius: s.iter().map(|s| s.sqrt()).collect(),
             s,
             diff,
             nodes: Nodes::new(n),
             transform,
-        }
+        }))
     }
+}
 
+impl Deref for Basis {
+    type Target = Tables;
+    fn deref(&self) -> &Tables {
+        &self.0
+    }
+}
+
+impl Tables {
     /// The Chebyshev coefficients (in x = 2s − 1) of nodal values `v`.
     pub fn coefficients(&self, v: &[f64]) -> Vec<f64> {
         let m = self.len();

@@ -18,6 +18,8 @@ use super::*;
 pub(crate) struct Continuation {
     basis: Basis,
     recent: Vec<Kept>,
+    /// The nodal states of the newest, to start the next inversions from.
+    points: Vec<Point>,
 }
 
 /// A solution kept to extrapolate from: its pressure, u and du/dP.
@@ -72,7 +74,9 @@ impl Continuation {
         out
     }
 
-    fn keep(&mut self, p: f64, u: &[f64], tangent: Vec<f64>) {
+    fn keep(&mut self, p: f64, sol: &Solution, tangent: Vec<f64>) {
+        let u = &sol.u;
+        self.points.clone_from(&sol.points);
         self.recent.retain(|k| k.p != p);
         self.recent.push(Kept {
             p,
@@ -104,12 +108,12 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         if let Some(c) = path.as_mut() {
             let u = c.predict(p);
             if let Some((sol, tangent)) = self
-                .newton_tangent(c.basis.clone(), u, p)
+                .newton_tangent(c.basis.clone(), u, p, Some(&c.points))
                 .filter(|(s, _)| stable(s))
             {
                 stats.continued += 1;
                 if Self::tail(&sol) <= TAIL * self.tol {
-                    c.keep(p, &sol.u, tangent);
+                    c.keep(p, &sol, tangent);
                     return self.state(&sol, p, &[]);
                 }
                 stats.raised += 1;
@@ -140,10 +144,11 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         let mut kept = Continuation {
             basis: sol.basis.clone(),
             recent: path.take().map(|c| c.recent).unwrap_or_default(),
+            points: Vec::new(),
         };
         // Solutions of another degree do not predict this one's.
         kept.recent.retain(|r| r.u.len() == sol.u.len());
-        kept.keep(p, &sol.u, tangent);
+        kept.keep(p, &sol, tangent);
         *path = Some(kept);
         self.state(&sol, p, &[])
     }
