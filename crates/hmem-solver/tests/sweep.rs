@@ -114,3 +114,155 @@ fn equilibrium_alone_equals_the_report_of_solve() {
         assert_eq!(full.fields.radius.len(), alone.fields.radius.len());
     }
 }
+
+/// `n` points from `lo` to `hi`.
+fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// The collocated base problem of `model` (none: no magnet) at tolerance `tol`.
+fn collocated(model: Option<MagnetModel>, tol: f64) -> Problem {
+    Problem {
+        solver: Discretisation::Collocation,
+        output_points: 0,
+        magnet: model.map(|m| Magnet::new(m, 0.0)),
+        ..base(tol)
+    }
+}
+
+/// Sweeps `problem` (continued collocation) and checks every point against a cold
+/// [`equilibrium`] of the same problem alone: the scalars agree to the tolerance, relative,
+/// and a point fails exactly where the cold solve fails, with the same error. The number of
+/// failed points.
+fn agrees_with_cold_solves(problem: &Problem, pressures: &[f64], couplings: &[f64]) -> usize {
+    let tol = problem.tolerance;
+    let points = sweep(problem, pressures, couplings, Method::Adaptive).unwrap();
+    let mut failed = 0;
+    for point in &points {
+        let mut alone = problem.clone();
+        alone.control = Control::Pressure(point.pressure);
+        alone.magnet = problem.magnet.map(|m| Magnet {
+            coupling: point.coupling,
+            ..m
+        });
+        let what = alone.state();
+        match (equilibrium(&alone, None), &point.state) {
+            (Ok(cold), Ok(s)) => {
+                for (name, c, w) in [
+                    ("pole stretch", cold.pole_stretch, s.pole_stretch),
+                    ("pole height", cold.pole_height, s.pole_height),
+                    ("volume", cold.volume, s.volume),
+                ] {
+                    assert!(
+                        (c - w).abs() <= tol * c.abs(),
+                        "{what}: {name} {w} against {c} alone"
+                    );
+                }
+            }
+            (Err(cold), Err(e)) => {
+                // The same error (its numbers as a solve finds them: to the tolerance).
+                let (cold, e) = (cold.root(), e.root());
+                assert_eq!(
+                    std::mem::discriminant(cold),
+                    std::mem::discriminant(e),
+                    "{what}: alone {cold}, in the sweep {e}"
+                );
+                if let (
+                    SolverError::AboveLimitPressure {
+                        limit_pressure: c, ..
+                    },
+                    SolverError::AboveLimitPressure {
+                        limit_pressure: w, ..
+                    },
+                ) = (cold, e)
+                {
+                    assert!((c - w).abs() <= tol * c, "{what}: limit {w} against {c}");
+                }
+                failed += 1;
+            }
+            (cold, s) => panic!("{what}: alone {cold:?}, in the sweep {s:?}"),
+        }
+    }
+    failed
+}
+
+#[test]
+fn continued_collocation_agrees_with_cold_solves_over_the_bench_grid() {
+    // The bench's pressures (ΔP = 0.0275) and the ends and middle of its couplings.
+    let pressures = grid(0.1, 1.2, 41);
+    for (model, couplings) in [
+        (Some(MagnetModel::Qu2024), vec![-0.1, 0.0, 0.1]),
+        (Some(MagnetModel::Zhao2019), vec![-0.1, 0.0, 0.1]),
+        (Some(MagnetModel::Yan2023), vec![-0.1, 0.0, 0.1]),
+        (None, vec![0.0]),
+    ] {
+        for tol in [1e-4, 1e-6, 1e-9] {
+            let problem = collocated(model, tol);
+            assert_eq!(
+                agrees_with_cold_solves(&problem, &pressures, &couplings),
+                0,
+                "{model:?} at {tol:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn continued_collocation_fails_above_the_limit_pressure_as_a_cold_solve() {
+    // Across the limit pressure (1.879 without a field), down and up again: the points above
+    // it fail as alone, and the column goes on below it. Mirror images and P = 0 on the way.
+    let mut pressures = grid(0.2, 2.4, 23);
+    pressures.extend([1.5, -0.9, 0.0, 0.7, 1.9, 1.8]);
+    for (model, couplings) in [
+        (Some(MagnetModel::Qu2024), vec![-0.1, 0.1]),
+        (Some(MagnetModel::Zhao2019), vec![-0.1, 0.1]),
+        (Some(MagnetModel::Yan2023), vec![-0.1, 0.1]),
+        (None, vec![0.0]),
+    ] {
+        let problem = collocated(model, 1e-6);
+        let failed = agrees_with_cold_solves(&problem, &pressures, &couplings);
+        assert!(failed >= 4 * couplings.len(), "{model:?}: {failed} failed");
+    }
+}
+
+#[test]
+fn continued_collocation_meets_the_tolerance_against_a_tight_reference() {
+    // The bench's measure: the worst relative error of the volume against a 1e-10 shot.
+    let pressures = grid(0.1, 1.2, 41);
+    let couplings = [-0.1, 0.1];
+    let volumes = |problem: &Problem| -> Vec<f64> {
+        sweep(problem, &pressures, &couplings, Method::Adaptive)
+            .unwrap()
+            .into_iter()
+            .map(|p| p.state.unwrap().volume)
+            .collect()
+    };
+    let reference = volumes(&Problem {
+        solver: Discretisation::Shooting,
+        ..collocated(Some(MagnetModel::Qu2024), 1e-10)
+    });
+    for tol in [1e-4, 1e-6, 1e-8] {
+        let got = volumes(&collocated(Some(MagnetModel::Qu2024), tol));
+        let worst = got
+            .iter()
+            .zip(&reference)
+            .map(|(v, r)| (v / r - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(worst <= tol, "{tol:e}: {worst:e}");
+    }
+}
+
+#[test]
+fn a_continued_column_solves_most_points_from_the_one_before() {
+    let problem = Problem {
+        magnet: Some(Magnet::new(MagnetModel::Qu2024, 0.1)),
+        ..collocated(Some(MagnetModel::Qu2024), 1e-6)
+    };
+    let (eqs, stats) = equilibria_continued(&problem, &grid(0.1, 1.2, 41));
+    assert!(eqs.iter().all(|e| e.is_ok()));
+    // One cold start, then one Newton step from each prediction.
+    assert_eq!((stats.fresh, stats.continued), (1, 40), "{stats:?}");
+    assert!(stats.iterations <= 40 + 15, "{stats:?}");
+}
