@@ -5,6 +5,16 @@
 //! point, with no fields, no limit point (unless a Newton solve fails and needs the bracket)
 //! and no error estimate. Each column of fixed coupling is solved in the given order of
 //! pressures, warm-started from the point before it; columns run in parallel (rayon).
+//!
+//! With `base.solver` collocation a column is continued ([`equilibria_continued`]): each
+//! point is Newton at the kept degree from the cubic in P through the last two solutions and
+//! their tangents, one step a point on the bench's grid; a point it does not solve is solved
+//! cold, and one collocation does not solve at all is shot, as [`equilibrium`] does. With
+//! shooting only the previous point's pole stretch is carried. The bench's 41 × 41 sweep at
+//! tolerance 1e-6 (2 threads) takes 112 M instructions collocated (283 M with a cold
+//! collocation per point, 897 M shot), with the worst volume error 1.3e-9 against 6.0e-7
+//! shot. The sweep still follows `base.solver` (it does not switch a shot scene to
+//! collocation: a shot sweep stays the cross-check of a collocated one, docs/scene.md).
 
 use rayon::prelude::*;
 
