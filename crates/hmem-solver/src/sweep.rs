@@ -5,6 +5,16 @@
 //! point, with no fields, no limit point (unless a Newton solve fails and needs the bracket)
 //! and no error estimate. Each column of fixed coupling is solved in the given order of
 //! pressures, warm-started from the point before it; columns run in parallel (rayon).
+//!
+//! With `base.solver` collocation a column is continued ([`equilibria_continued`]): each
+//! point is Newton at the kept degree from the cubic in P through the last two solutions and
+//! their tangents, one step a point on the bench's grid; a point it does not solve is solved
+//! cold, and one collocation does not solve at all is shot, as [`equilibrium`] does. With
+//! shooting only the previous point's pole stretch is carried. The bench's 41 × 41 sweep at
+//! tolerance 1e-6 (2 threads) takes 112 M instructions collocated (283 M with a cold
+//! collocation per point, 897 M shot), with the worst volume error 1.3e-9 against 6.0e-7
+//! shot. The sweep still follows `base.solver` (it does not switch a shot scene to
+//! collocation: a shot sweep stays the cross-check of a collocated one, docs/scene.md).
 
 use rayon::prelude::*;
 
@@ -13,7 +23,8 @@ use crate::method::Method;
 use crate::rules::Input;
 use hmem_physics::Magnet;
 
-use crate::problem::{Control, Problem, equilibrium, equilibrium_paper};
+use crate::collocation::Discretisation;
+use crate::problem::{Control, Problem, equilibria_continued, equilibrium, equilibrium_paper};
 
 /// The scalars of one equilibrium of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,6 +71,22 @@ fn column(base: &Problem, pressures: &[f64], coupling: f64, method: Method) -> V
         magnet: base.magnet.map(|m| Magnet { coupling, ..m }),
         ..base.clone()
     };
+    if method == Method::Adaptive && problem.solver == Discretisation::Collocation {
+        let (states, _) = equilibria_continued(&problem, pressures);
+        return states
+            .into_iter()
+            .zip(pressures)
+            .map(|(eq, &pressure)| SweepPoint {
+                pressure,
+                coupling,
+                state: eq.map(|eq| SweepState {
+                    pole_stretch: eq.pole_stretch,
+                    pole_height: eq.pole_height,
+                    volume: eq.volume,
+                }),
+            })
+            .collect();
+    }
     let mut hint = None;
     pressures
         .iter()
