@@ -9,6 +9,11 @@
 //! the same command again keeps the rows of the points done and solves the rest. When every
 //! point is done the file is rewritten in grid order (a temporary file renamed over it), so
 //! an interrupted and resumed sweep ends with the same bytes as an uninterrupted one.
+//!
+//! Points that differ only in their pressure, asked for no more than their equilibria's
+//! scalars, are solved in runs down their column of pressures, each continued from the one
+//! before it ([`hmem_solver::scalars_along_pressure`]); a run is solved whole, so an
+//! interruption between runs resumes with the same runs and the same values.
 
 use std::collections::HashMap;
 use std::fs::{File, OpenOptions};
@@ -41,6 +46,10 @@ pub const EXIT_INTERRUPTED: u8 = 130;
 /// writer: enough to cover an fsync of a slow disk at 40 µs a point, few enough that a
 /// writer held up (by a full disk, or a stderr pipe nobody reads) stops the solving soon.
 const ROWS_IN_FLIGHT: usize = 512;
+
+/// The most points of a run continued along the pressure (a run is solved whole: this
+/// bounds the wait for an interruption, about 0.4 ms of work at tolerance 1e-6).
+const RUN_POINTS: usize = 64;
 
 /// How progress is shown on stderr.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -261,6 +270,36 @@ fn status(e: &SolverError) -> &'static str {
         ErrorKind::NotConverged => "not_converged",
         ErrorKind::Interrupted => "interrupted",
     }
+}
+
+/// The points of `todo` in the runs they are solved in: where `pressure` is varied and the
+/// columns need only equilibria, the points of one column (the same values of every other
+/// axis, so the same problem but its pressure: `Job::column_key`) in grid order, at most
+/// [`RUN_POINTS`] a run; every other point alone.
+fn runs(grid: &Grid, todo: &[usize]) -> Vec<Vec<usize>> {
+    let needs = hmem_solver::Needs::of(&grid.columns);
+    let continued = !(needs.limit_point || needs.error_estimate || needs.fields);
+    let pressure = grid.axes.iter().position(|a| a.key == "pressure");
+    let mut runs: Vec<Vec<usize>> = Vec::new();
+    // The open run of each column, by the point's indices into the other axes.
+    let mut open: HashMap<Vec<usize>, usize> = HashMap::new();
+    for &index in todo {
+        let column = pressure.filter(|_| continued && grid.jobs[index].column_key().is_some());
+        let Some(axis) = column else {
+            runs.push(vec![index]);
+            continue;
+        };
+        let mut others = grid.points[index].clone();
+        others.remove(axis);
+        match open.get(&others) {
+            Some(&run) if runs[run].len() < RUN_POINTS => runs[run].push(index),
+            _ => {
+                open.insert(others, runs.len());
+                runs.push(vec![index]);
+            }
+        }
+    }
+    runs
 }
 
 /// The grid: every point's scene, validated, and its varied values.
@@ -612,6 +651,7 @@ pub fn run(options: &Options) -> anyhow::Result<Ending> {
     let (mut table, mut rows) = open_table(&options.out, &grid)?;
     let total = grid.jobs.len();
     let todo: Vec<usize> = (0..total).filter(|i| !rows.contains_key(i)).collect();
+    let runs = runs(&grid, &todo);
     let count_failed = |rows: &HashMap<usize, String>| {
         rows.values()
             .filter(|r| !r.trim_end().ends_with(",ok,"))
@@ -634,10 +674,19 @@ pub fn run(options: &Options) -> anyhow::Result<Ending> {
     std::thread::scope(|scope| {
         scope.spawn(move || {
             pool.install(|| {
-                todo.par_iter().for_each_with(send, |send, &index| {
+                runs.par_iter().for_each_with(send, |send, run| {
                     if stop_ref.load(Ordering::Relaxed) {
                         return;
                     }
+                    if run.len() > 1 {
+                        let jobs: Vec<&Job> = run.iter().map(|&i| &grid_ref.jobs[i]).collect();
+                        let results = hmem_solver::scalars_along_pressure(&jobs, &grid_ref.columns);
+                        for (&index, result) in run.iter().zip(results) {
+                            let _ = send.send((index, grid_ref.row(index, &result)));
+                        }
+                        return;
+                    }
+                    let index = run[0];
                     let result = grid_ref.jobs[index].scalars(&grid_ref.columns, &mut |_| {
                         if stop_ref.load(Ordering::Relaxed) {
                             ControlFlow::Break(())

@@ -990,3 +990,64 @@ fn flagged_compression_is_warned_about_and_relaxed_is_not() {
     assert!(start(s) < start(&flagged) && start(s) > 0.5, "{s}");
     assert_eq!(s["slack"], Value::Array(vec![]));
 }
+
+/// A sweep over pressures asked only for volumes continues each column from point to point;
+/// asked also for the limit pressure, every point is solved alone. Both give the same rows:
+/// the same statuses (points above the limit pressure fail alike) and volumes within twice
+/// the tolerance (each is within it of the exact one).
+#[test]
+fn a_continued_sweep_agrees_with_points_solved_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let tol = 1e-6;
+    std::fs::write(
+        dir.path().join("base.json"),
+        format!(
+            r#"{{"pressure": 0.1, "magnet": {{"model": "qu2024", "coupling": 0.0}}, "tolerance": {tol}}}"#
+        ),
+    )
+    .unwrap();
+    let table = |columns: &str, out: &str| {
+        let o = hmem(
+            &[
+                "sweep",
+                "base.json",
+                "--vary",
+                "pressure=0.05:2.0:40",
+                "--vary",
+                "magnet.coupling=-0.1,0.0,0.1",
+                "--columns",
+                columns,
+                "--out",
+                out,
+            ],
+            dir.path(),
+        );
+        // Exit 3: some points (above the limit pressure) failed.
+        assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+        let text = std::fs::read_to_string(dir.path().join(out).join("sweep.csv")).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                // index, pressure, coupling, volume, ..., status, error (quoted if it has
+                // commas): an ok row ends in `,ok,`.
+                let volume = l.split(',').nth(3).and_then(|v| v.parse::<f64>().ok());
+                let status = if l.ends_with(",ok,") { "ok" } else { "failed" };
+                (volume, status.to_string())
+            })
+            .collect::<Vec<_>>()
+    };
+    let continued = table("volume", "a");
+    let alone = table("volume,limit_pressure", "b");
+    assert_eq!(continued.len(), 120);
+    let failed = continued.iter().filter(|(_, s)| s != "ok").count();
+    assert!(failed > 0 && failed < 60, "{failed} failed");
+    for (i, ((v, s), (w, t))) in continued.iter().zip(&alone).enumerate() {
+        assert_eq!(s, t, "point {i}");
+        if let (Some(v), Some(w)) = (v, w) {
+            assert!(
+                (v - w).abs() <= 2.0 * tol * w.abs(),
+                "point {i}: {v} vs {w}"
+            );
+        }
+    }
+}

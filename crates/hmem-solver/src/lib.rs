@@ -65,5 +65,5 @@ pub use program::Program;
 pub use rk::Stats;
 pub use shooting::{Shooting, uniform_grid};
 pub use solution::{Equilibrium, FIBRE_TILT_NAME, FIELD_NAMES, Fields, LimitPoint, TENSION_NAMES};
-pub use study::{HistoryOutcome, Job, Needs, Outcome, Scalar};
+pub use study::{HistoryOutcome, Job, Needs, Outcome, Scalar, scalars_along_pressure};
 pub use sweep::{SweepPoint, SweepState, sweep};

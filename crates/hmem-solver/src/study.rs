@@ -9,6 +9,7 @@
 
 use std::ops::ControlFlow;
 
+use crate::collocation::Discretisation;
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, Instability};
 use crate::method::Method;
@@ -264,13 +265,36 @@ impl Job {
             Some(spec) => Some(crate::history_until(&self.problem, spec, progress)?),
             None => None,
         };
+        Ok(self.values(columns, &initial, history.as_ref()))
+    }
+
+    /// The problem this job shares with the other points of a sweep's column, all of it but
+    /// its pressure, when it can be continued along one: an equilibrium at t = 0 under load
+    /// control, collocated ([`scalars_along_pressure`]).
+    pub fn column_key(&self) -> Option<Problem> {
+        let continued = self.history.is_none()
+            && matches!(self.problem.control, Control::Pressure(_))
+            && self.problem.solver == Discretisation::Collocation;
+        continued.then(|| Problem {
+            control: Control::Pressure(0.0),
+            ..self.problem.clone()
+        })
+    }
+
+    /// The values of `columns` from what was solved.
+    fn values(
+        &self,
+        columns: &[Scalar],
+        initial: &Initial,
+        history: Option<&History>,
+    ) -> Vec<Option<f64>> {
         let eq = initial.equilibrium.as_ref();
         let limit = initial.limit.as_ref();
-        let last = match (&history, &self.history) {
+        let last = match (history, &self.history) {
             (Some(h), Some(spec)) => last_state(h, spec),
             _ => None,
         };
-        Ok(columns
+        columns
             .iter()
             .map(|c| match c {
                 Scalar::Pressure => match (&self.history, eq) {
@@ -286,16 +310,15 @@ impl Job {
                 Scalar::LimitVolume => limit.map(|l| l.volume),
                 Scalar::ErrorEstimate => initial.error_estimate,
                 Scalar::WrinkledIntervals => eq.map(|e| e.fields.wrinkled().len() as f64),
-                Scalar::InstabilityTime => history
-                    .as_ref()
-                    .and_then(|h| h.instability.as_ref())
-                    .map(|i| i.time),
+                Scalar::InstabilityTime => {
+                    history.and_then(|h| h.instability.as_ref()).map(|i| i.time)
+                }
                 Scalar::FinalTime => last.map(|s| s.0),
                 Scalar::FinalPoleStretch => last.map(|s| s.1),
                 Scalar::FinalPoleHeight => last.map(|s| s.2),
                 Scalar::FinalVolume => last.map(|s| s.3),
             })
-            .collect())
+            .collect()
     }
 
     /// The t = 0 solve with what `needs` asks for; for a history, no equilibrium (and the
@@ -347,6 +370,52 @@ impl Job {
             other => other,
         }
     }
+}
+
+/// [`Job::scalars`] of each of `jobs` in the order given. Where they share a
+/// [`Job::column_key`] and `columns` need nothing beyond the equilibrium's scalars (no limit
+/// point, error estimate or fields), each equilibrium is continued from the one before it
+/// ([`crate::equilibria_continued`]: the same values to the tolerance, and several times
+/// cheaper down a sweep's column); otherwise each job is solved alone.
+pub fn scalars_along_pressure(
+    jobs: &[&Job],
+    columns: &[Scalar],
+) -> Vec<Result<Vec<Option<f64>>, SolverError>> {
+    let needs = Needs::of(columns);
+    let equilibria_only = !(needs.limit_point || needs.error_estimate || needs.fields);
+    let key = jobs.first().and_then(|j| j.column_key());
+    let shared = key.is_some() && jobs.iter().all(|j| j.column_key() == key);
+    let Some(base) = key.filter(|_| shared && equilibria_only) else {
+        let mut go_on = |_: f64| ControlFlow::Continue(());
+        return jobs
+            .iter()
+            .map(|j| j.scalars(columns, &mut go_on))
+            .collect();
+    };
+    // Every job is load-controlled: `column_key` says so.
+    let pressures: Vec<f64> = jobs
+        .iter()
+        .map(|j| match j.problem.control {
+            Control::Pressure(p) => p,
+            Control::PoleStretch(_) => f64::NAN,
+        })
+        .collect();
+    let problem = Problem {
+        output_points: 0,
+        ..base
+    };
+    let (eqs, _) = crate::equilibria_continued(&problem, &pressures);
+    jobs.iter()
+        .zip(eqs)
+        .map(|(job, eq)| {
+            let initial = Initial {
+                equilibrium: Some(eq?),
+                limit: None,
+                error_estimate: None,
+            };
+            Ok(job.values(columns, &initial, None))
+        })
+        .collect()
 }
 
 /// A history's last state (time, pole stretch, pole height, volume), as the summary's
