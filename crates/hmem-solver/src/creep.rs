@@ -118,8 +118,10 @@ const EQUILIBRIUM_TOL: f64 = 0.1;
 /// location of t_c, a stalled history halves without end.
 const MAX_FAILURES: usize = 60;
 
-/// Accepted steps after which the stiff method renews its linear model: a W-method keeps
-/// its order with an old one, but its damping of the stiff part wants one near the state.
+/// Accepted steps after which the stiff method renews its linear model at the latest: a
+/// W-method keeps its order with an old one, but its damping of the stiff part wants one
+/// near the state (and where the model goes stale sooner, it serves fewer steps:
+/// `stiff::ModelLife`).
 const MODEL_STEPS: usize = 20;
 
 /// The drift of the pole stretch (relative to λ0 − k) after which the stiff method renews
@@ -538,6 +540,7 @@ enum Stepper {
         model: Option<stiff::LinearModel>,
         age: usize,
         fresh: bool,
+        life: stiff::ModelLife,
     },
 }
 
@@ -548,6 +551,7 @@ impl Stepper {
             model: None,
             age: 0,
             fresh: false,
+            life: stiff::ModelLife::new(MODEL_STEPS),
         }
     }
 }
@@ -738,12 +742,19 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         };
         if !StepController::accepts(err) {
             self.stats.rejected += 1;
-            self.control.reject(attempt, err);
-            if let Stepper::Implicit { model, fresh, .. } = &mut self.stepper {
-                // A model from an earlier state may be what the error is: renew it once.
-                if !*fresh {
-                    *model = None;
-                }
+            if let Stepper::Implicit {
+                model,
+                fresh: false,
+                age,
+                life,
+            } = &mut self.stepper
+            {
+                // A model from an earlier state may be what the error is: renew it once,
+                // and retry the same step (the stale model's estimate says nothing of h).
+                *model = None;
+                life.rejected(*age);
+            } else {
+                self.control.reject(attempt, err);
             }
             return Ok(StepOutcome::Rejected);
         }
@@ -800,8 +811,16 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                     self.control.set_error_order(stiff::ERROR_ORDER);
                 }
             }
-            Stepper::Implicit { model, age, fresh } => {
+            Stepper::Implicit {
+                model,
+                age,
+                fresh,
+                life,
+            } => {
                 self.stats.implicit_steps += 1;
+                if *fresh {
+                    life.accepted_fresh();
+                }
                 *age += 1;
                 *fresh = false;
                 if let Some(m) = model {
@@ -813,10 +832,16 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     }
 
     /// Gives the stiff method a linear model at the current state when it has none, when
-    /// its model is [`MODEL_STEPS`] steps old, or when the state has drifted from it
-    /// ([`MODEL_DRIFT`]).
+    /// its model has served its life ([`stiff::ModelLife`], at most [`MODEL_STEPS`] steps),
+    /// or when the state has drifted from it ([`MODEL_DRIFT`]).
     pub(super) fn refresh_model(&mut self) {
-        let Stepper::Implicit { model, age, fresh } = &mut self.stepper else {
+        let Stepper::Implicit {
+            model,
+            age,
+            fresh,
+            life,
+        } = &mut self.stepper
+        else {
             return;
         };
         let k = self.method.problem.prestretch;
@@ -824,7 +849,11 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             let d = (self.stage.pole_stretch - m.pole_stretch).abs();
             d > MODEL_DRIFT * (m.pole_stretch - k).abs()
         });
-        if model.is_none() || *age >= MODEL_STEPS || drifted {
+        let expired = model.is_some() && life.expired(*age);
+        if expired && !drifted {
+            life.served();
+        }
+        if model.is_none() || expired || drifted {
             let m = self.method.linear_model(
                 self.t,
                 &self.nodes,

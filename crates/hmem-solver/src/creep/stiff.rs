@@ -118,6 +118,67 @@ impl StiffnessTest {
     }
 }
 
+/// How many accepted steps the stiff method's linear model serves before it is renewed.
+/// Extrapolation keeps its order with any J̃ only while h‖J̃ − J‖ is small on the modes it
+/// does not damp; where J changes fast along the history (a membrane deflecting towards
+/// the loss of tension, whose slow rates are the small difference of D and E S, each of
+/// order 1/τ), a model one step old leaves an error estimate 20–50 times that of a fresh
+/// one at the same step, whatever h. A rejection that a renewed model cures says how long
+/// models serve: that many steps from then on; models that serve their whole life eight
+/// times in a row serve twice as long, up to the longest.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ModelLife {
+    /// Accepted steps a model serves.
+    steps: usize,
+    longest: usize,
+    /// The age of the model whose step was rejected (and which was renewed), until a step
+    /// with its successor is accepted.
+    stale_at: Option<usize>,
+    /// Models in a row that served their whole life.
+    served: usize,
+}
+
+impl ModelLife {
+    const GROW_AFTER: usize = 8;
+
+    pub fn new(longest: usize) -> Self {
+        Self {
+            steps: longest,
+            longest,
+            stale_at: None,
+            served: 0,
+        }
+    }
+
+    /// Whether a model of `age` accepted steps is to be renewed.
+    pub fn expired(&self, age: usize) -> bool {
+        age >= self.steps
+    }
+
+    /// A step with a model of `age` accepted steps was rejected, and the model renewed.
+    pub fn rejected(&mut self, age: usize) {
+        self.stale_at = Some(age);
+        self.served = 0;
+    }
+
+    /// A step with a freshly renewed model was accepted: if the renewal followed a
+    /// rejection, models serve at most the age at which the old one failed.
+    pub fn accepted_fresh(&mut self) {
+        if let Some(age) = self.stale_at.take() {
+            self.steps = age.clamp(1, self.longest);
+        }
+    }
+
+    /// A model served its whole life without a rejection.
+    pub fn served(&mut self) {
+        self.served += 1;
+        if self.served >= Self::GROW_AFTER {
+            self.steps = (2 * self.steps).min(self.longest);
+            self.served = 0;
+        }
+    }
+}
+
 /// J̃ ≈ ∂ξ̇/∂ξ at one state: D (one w × w block per node) plus E Σ_p r_p v_pᵀ, with E the
 /// w × 3 blocks of ∂ξ̇/∂(λ1, λ2, φ) at each node, r_p the response of the stretches at every
 /// node to probe p, and v_p its unit direction among the w internal variables of one node.
@@ -810,6 +871,40 @@ mod tests {
             noise_gain()
         );
         assert!((sum - 301.933_333_333).abs() < 1e-6, "{sum}");
+    }
+
+    /// A model that fails at age a (its rejection cured by a renewed one) sets the life to
+    /// a; eight lives served in a row double it, up to the longest; a rejection that a
+    /// renewal does not cure (the retry rejected too, then accepted) still sets it.
+    #[test]
+    fn model_life_follows_the_age_at_which_models_go_stale() {
+        let mut life = ModelLife::new(20);
+        assert!(!life.expired(19) && life.expired(20));
+        life.rejected(1);
+        assert!(
+            !life.expired(5),
+            "unchanged until the renewed model's step is accepted"
+        );
+        life.accepted_fresh();
+        assert!(life.expired(1) && !life.expired(0));
+        for _ in 0..7 {
+            life.served();
+        }
+        assert!(life.expired(1));
+        life.served();
+        assert!(!life.expired(1) && life.expired(2));
+        life.rejected(1);
+        life.accepted_fresh();
+        assert!(life.expired(1));
+        for _ in 0..8 * 6 {
+            life.served();
+        }
+        assert!(!life.expired(19) && life.expired(20), "at most the longest");
+        life.accepted_fresh();
+        assert!(
+            life.expired(20),
+            "an acceptance without a rejection changes nothing"
+        );
     }
 
     /// The Woodbury solve equals the dense solve of (I − h J̃) x = b.
