@@ -20,9 +20,21 @@ use proptest::prelude::*;
 /// estimate's second resolution included): the reference scenes take 10⁴–10⁵.
 const MAX_RHS_EVALS: usize = 5_000_000;
 
-/// The time steps a history may attempt (each solves up to 17 equilibria): the stiff
-/// reference scenes take under 200, the 20 branches over six decades of τ about 150.
+/// The time steps a history may attempt at tolerances of 1e-8 and above (each solves up to
+/// 17 equilibria, and up to 3 per node more where the stiff method renews its model): the
+/// stiff reference scenes take under 200, the 20 branches over six decades of τ about 150.
 const MAX_ATTEMPTS: usize = 400;
+
+/// The attempts a history at tolerance `tol` may take: [`MAX_ATTEMPTS`] from 1e-8 up, and
+/// below it more by (1e-8/tol)^(1/5). Where a history is accuracy-limited (a relaxation
+/// transient, the approach to a loss of equilibrium) a method whose error estimate is
+/// O(h^p) takes steps of h ∝ tol^(1/p), so their number grows like tol^(-1/p); p = 5 is
+/// the lowest order in use (the explicit pair's estimate; the stiff method's is 6). Steps
+/// held by stability rather than accuracy do not grow so, and get no allowance: 2180 at
+/// tolerance 2e-12.
+fn max_attempts(tol: f64) -> usize {
+    (MAX_ATTEMPTS as f64 * (1e-8 / tol).powf(0.2).max(1.0)).round() as usize
+}
 
 /// The cases are drawn from a fixed seed, so that CI runs the same scenes every time (a
 /// failure found elsewhere goes into the regressions file beside this test).
@@ -245,25 +257,29 @@ fn creep() -> impl Strategy<Value = (Problem, HistorySpec)> {
 proptest! {
     #![proptest_config(config(32))]
 
-    /// Not yet met, so not run by default (`cargo test -- --ignored` runs it). The stiff
-    /// method now probes a nearly flat membrane from the side that has an equilibrium and
-    /// judges its steps against the precision of its equilibria (docs/model.md §5), which
-    /// took the regressions file's zhao2019 case from t = 0.79 to t = 100 in 296 attempts.
-    /// Two kinds of scene still take more than the bound: that case, where the coupling
-    /// passes 2.05, the membrane deflects (λ0 − k from 1e-4 to 0.07 over t = 130 … 141) and
-    /// its equilibria grow noisier than a shot's precision on the way to the loss of a
-    /// tension equilibrium at t = 140.87 (a typed error after 8098 attempts at steps of
-    /// ~1e-3); and a fast branch of small fraction (0.05, τ = 2.4e-9) beside a slower one
-    /// (9.3e-7) at k = 1.02, tolerance 2e-12, where the explicit pair is held at h ≈ 3τ
-    /// while the stiffness test reads |hλ| of 0.1 … 2.4, below its edge, so the switch comes
-    /// after 600 attempts (665 in all, 37 of them stiff).
+    /// Not yet met, so not run by default (`cargo test -- --ignored` runs it); the bound is
+    /// [`max_attempts`], with its derivation. The stiff method now renews its linear model
+    /// as often as it goes stale and retries a step rejected for a stale model at the same
+    /// size (docs/model.md §5, "How long a model serves"): the zhao2019 kind of the
+    /// regressions file (k = 1.895, τ = 2.4e-9, tolerance 2e-12, a coupling ramp through
+    /// 2.05), whose stiff steps alternated rejected and accepted on its way to the loss of a
+    /// tension equilibrium, reaches it (a typed error at t = 140.86) in 1080 attempts, 142
+    /// rejected, where it took 8098 and its bound is 2180. Still
+    /// beyond the bound: a branch relaxing under a moving load, τ = 3.4e-5 (fraction 0.32)
+    /// under a pressure ramp from 0 to 1 over t ∈ [0, 0.19] at k = 1, tolerance 5.6e-11
+    /// (found from the regressions file's third seed), where the explicit pair takes 3540
+    /// accuracy-limited steps of h ≈ 1.8 τ to t = 1.94 with |hλ| read 1.1 … 1.4, below the
+    /// stiffness test's edge, against a bound of 1131. And that seed shrinks to a scene
+    /// with an opposing yan2023 free fibre (coupling −10, k = 1.85, P = 0 at t = 0) whose
+    /// flat state has two mirror fibre minimisers: its free-fibre shear is NaN there, and
+    /// the history reports its least dissipation rate as infinite (min drops the NaN).
     #[test]
     #[ignore]
     fn histories_return_a_result_or_a_typed_error((p, spec) in creep()) {
-        let mut attempts = 0;
+        let (mut attempts, bound) = (0, max_attempts(p.tolerance));
         let mut bounded = |_: f64| {
             attempts += 1;
-            if attempts > MAX_ATTEMPTS { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+            if attempts > bound { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
         };
         let got = history_until(&p, &spec, &mut bounded);
         match got {
@@ -288,7 +304,7 @@ proptest! {
                 prop_assert!(h.instability.is_some() || last == Some(spec.end), "{last:?}");
             }
             Err(SolverError::Interrupted { time }) => {
-                prop_assert!(false, "more than {MAX_ATTEMPTS} attempts, at t = {time}");
+                prop_assert!(false, "more than {bound} attempts, at t = {time}");
             }
             Err(e) => typed(&e)?,
         }
