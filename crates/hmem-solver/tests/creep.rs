@@ -439,3 +439,38 @@ fn a_nearly_flat_stiff_history_under_programs_costs_what_its_physics_needs() {
     assert!(h.stats.precision_limited > 0, "{:?}", h.stats);
     assert!(h.stats.equilibria < 4500, "{:?}", h.stats);
 }
+
+/// Stages that fail for another reason than a fold are not an instability: at the flat
+/// state under an opposing yan2023 field of coupling −10 with the free fibre (whose energy
+/// has no minimum over the fibre shear there), a history below its limit pressure (0.80)
+/// used to report t_c = 2e-11 with the fold state at P = 0.80, and now stalls with a typed
+/// error that quotes both pressures.
+#[test]
+fn failed_stages_far_below_the_limit_pressure_are_a_stall_not_an_instability() {
+    let mut problem = hyper(1.851_072_399_087_833_7, 0.0, 5.570_120_157_303_953e-11);
+    problem.material = Material::with_branches(vec![MaxwellBranch {
+        fraction: 0.317_658_445_576_708_36,
+        relaxation_time: 1.0,
+    }])
+    .unwrap();
+    problem.output_points = 11;
+    let problem = with_magnet(problem, MagnetModel::Yan2023, -10.0);
+    let spec = HistorySpec {
+        end: 1.937_178_115_634_811_8,
+        outputs: vec![1.937_178_115_634_811_8],
+        pressure: Program::new(vec![(0.0, 0.0), (1.011_557_009_328_062_8, 1e-6)]).unwrap(),
+        coupling: None,
+        method: Method::Adaptive,
+    };
+    match history(&problem, &spec, &mut |_| {}) {
+        Err(e) => {
+            let text = e.to_string();
+            assert!(
+                matches!(e.root(), hmem_solver::SolverError::HistoryStalled { .. }),
+                "{text}"
+            );
+            assert!(text.contains("below the limit pressure 0.8033"), "{text}");
+        }
+        Ok(h) => panic!("{:?}", h.instability),
+    }
+}

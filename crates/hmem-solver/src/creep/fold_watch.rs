@@ -14,6 +14,7 @@ use hmem_physics::MagnetTerm;
 use super::AdaptiveRun;
 use crate::error::{ErrorKind, SolverError};
 use crate::history::Instability;
+use crate::number::Number;
 use crate::roots::brent_root;
 
 /// The predicted t_c, once the fold is in sight.
@@ -104,6 +105,10 @@ impl FoldWatch {
     }
 }
 
+/// How far (relative) the limit pressure at a located t_c may stand above the load: at a
+/// fold they meet to within the tolerance of t_c times their rate of change, far below this.
+const FOLD_GAP: f64 = 1e-3;
+
 impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     /// Locates t_c in (t, t + span]: the root of P_lim(τ) − P(t + τ) where ξ(t + τ) is one
     /// Dormand–Prince step of size τ from the accepted state. A step whose stages find no
@@ -146,6 +151,22 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             Some(limit),
             Some(stage.pole_stretch),
         )?;
+        // A fold is where the limit pressure has come down to the load. Stages that fail for
+        // another reason (an energy with no minimum over the fibre shear, say) count as
+        // folded in `crossing` too: far below the limit pressure that is no instability but
+        // a stall, and is said so.
+        let load = method.problem.pressure(t + tau_state);
+        if state.pressure - load > FOLD_GAP * state.pressure.abs() {
+            return Err(SolverError::HistoryStalled {
+                time: t + tau_state,
+                reason: format!(
+                    "no equilibrium just after it, although the pressure {} is below the limit \
+                     pressure {} of the branch: the stages fail for another reason than a fold",
+                    Number(load),
+                    Number(state.pressure)
+                ),
+            });
+        }
         Ok(Some(Box::new(Instability {
             time: t + tau,
             state: Some(state),
