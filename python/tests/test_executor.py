@@ -59,16 +59,14 @@ def test_progress_through_an_executor(pool):
     assert [d for d, _ in calls] == sorted(d for d, _ in calls)
 
 
-def measured_overhead(executor, scenes, columns=None):
-    """The share of an executor sweep's time that is not solving: (t_executor x workers -
-    t_serial) / (t_executor x workers), with the serial time on one thread here."""
-    t0 = time.perf_counter()
-    hmem.sweep(scenes, threads=1, columns=columns)
-    serial = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    hmem.sweep(scenes, executor=executor, columns=columns)
-    parallel = time.perf_counter() - t0
-    return serial, parallel
+def best_of(repeats, run):
+    """The least wall time of `repeats` runs (a shared machine's noise only adds)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - t0)
+    return min(times)
 
 
 @pytest.mark.parametrize(
@@ -97,23 +95,30 @@ def test_the_guided_plan_keeps_every_chunk_within_the_budget(overhead_s, point_s
 
 
 @pytest.mark.parametrize(
-    "kind, scenes, columns",
-    [("equilibria (about 40 us)", equilibria(2000), ["volume"]), ("histories (about 17 ms)", creep_scenes(60), None)],
+    "kind, scenes, columns, repeats",
+    [
+        ("equilibria (about 30 us)", equilibria(2000), ["volume"], 7),
+        ("histories (about 17 ms)", creep_scenes(60), None, 1),
+    ],
 )
-def test_the_scheduling_overhead_is_measured(pool, kind, scenes, columns):
+def test_the_scheduling_overhead_is_measured(pool, kind, scenes, columns, repeats):
     """Prints the executor sweep against a serial sweep and against the least scheduling
     there is, one chunk per worker sized by hand: the sweep's own scheduling shows apart
-    from the machine's parallel efficiency."""
+    from the machine's parallel efficiency. The best of `repeats` runs each (a 50 ms sweep
+    varies by half from run to run on a shared machine)."""
     hmem.sweep(scenes[:4], executor=pool, chunksize=1, columns=columns)  # warm the workers
-    serial, parallel = measured_overhead(pool, scenes, columns)
     half = len(scenes) // 2
-    t0 = time.perf_counter()
-    list(pool.map(hmem._sweep_chunk, [scenes[:half], scenes[half:]], [columns] * 2))
-    least = time.perf_counter() - t0
+    serial = best_of(repeats, lambda: hmem.sweep(scenes, threads=1, columns=columns))
+    parallel = best_of(repeats, lambda: hmem.sweep(scenes, executor=pool, columns=columns))
+    least = best_of(repeats, lambda: hmem.sweep(scenes, executor=pool, columns=columns, chunksize=half))
+    bare = best_of(
+        repeats, lambda: list(pool.map(hmem._sweep_chunk, [scenes[:half], scenes[half:]], [columns] * 2))
+    )
     print(
         f"\n{kind}: serial {serial:.3f} s, 2-process pool {parallel:.3f} s "
         f"(non-solving share {1 - serial / (2 * parallel):.1%}); one chunk per worker "
-        f"{least:.3f} s: the sweep's scheduling {parallel / least - 1:.1%} more"
+        f"{least:.3f} s: the sweep's scheduling {parallel / least - 1:.1%} more; the bare "
+        f"chunks without the sweep's bookkeeping {bare:.3f} s (best of {repeats})"
     )
 
 

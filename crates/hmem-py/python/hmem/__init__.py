@@ -215,9 +215,11 @@ def _sendable(scene: Any) -> Any:
         return e
 
 
-#: Points of each worker's first task, which times them there; the sweep sizes its chunks
-#: from the first such task to return (its points are kept), while the others still run.
-CALIBRATION_POINTS = 2
+#: Chunks per worker of the guided schedule sent first, before anything is timed: the
+#: first of them back times a point and a task's round trip, from which the rest of the
+#: points are planned while the others still run (the first chunks are the largest, and
+#: their sizes do not depend on those times).
+FIRST_WAVE = 2
 
 
 def _timed_chunk(scenes: list[Any], columns: list[str] | None) -> tuple[float, list[Any]]:
@@ -290,35 +292,37 @@ def _sweep_executor(
             todo.append(i)
     cb, bar = _callbacks(progress, callback, n, "points", "hmem.sweep")
     done = n - len(todo)
-    futures: dict[concurrent.futures.Future[Any], tuple[list[int], bool]] = {}
+    # Per task: its points, whether the worker times it, and when it was sent.
+    futures: dict[concurrent.futures.Future[Any], tuple[list[int], bool, float]] = {}
 
     def send(chunk: list[int], timed: bool) -> None:
         task = _timed_chunk if timed else _sweep_chunk
-        futures[executor.submit(task, [scenes[i] for i in chunk], columns)] = (chunk, timed)
+        sent = time.perf_counter()
+        futures[executor.submit(task, [scenes[i] for i in chunk], columns)] = (chunk, timed, sent)
 
     try:
         if cb is not None:
             cb(done, n)
         if todo and chunksize is None:
-            # Each worker first times a few points (kept); the first of these tasks back
-            # gives the time of a point and, the client's wait less the worker's time, the
-            # round trip of a task. The rest is planned from it while the others still run.
+            # The first wave, timed in the workers; when its first chunk is back, its time
+            # per point and the client's wait less the worker's time (the round trip of a
+            # task) size the rest, which is sent while the first wave still runs.
             workers = _workers(executor)
-            k = CALIBRATION_POINTS
-            first, todo = todo[: k * workers], todo[k * workers :]
-            sent = time.perf_counter()
-            for j in range(0, len(first), k):
-                send(first[j : j + k], timed=True)
+            wave = plan_chunks(0.0, 1.0, len(todo), workers).sizes[: FIRST_WAVE * workers]
+            at = 0
+            for size in wave:
+                send(todo[at : at + size], timed=True)
+                at += size
+            todo = todo[at:]
+            sizes = []
             if todo:
                 done_first, _ = concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_COMPLETED)
-                waited = time.perf_counter() - sent
+                back = time.perf_counter()
                 future = next(iter(done_first))
                 worker_s, _ = future.result()
-                chunk, _ = futures[future]
-                plan = plan_chunks(max(waited - worker_s, 0.0), worker_s / len(chunk), len(todo), workers)
-                sizes = list(plan.sizes)
-            else:
-                sizes = []
+                chunk, _, sent = futures[future]
+                waited = back - sent
+                sizes = list(plan_chunks(max(waited - worker_s, 0.0), worker_s / len(chunk), len(todo), workers).sizes)
         else:
             size = max(1, chunksize or 1)
             sizes = [min(size, len(todo) - k) for k in range(0, len(todo), size)]
@@ -327,7 +331,7 @@ def _sweep_executor(
             send(todo[at : at + size], timed=False)
             at += size
         for future in concurrent.futures.as_completed(list(futures)):
-            chunk, timed = futures[future]
+            chunk, timed, _ = futures[future]
             got = future.result()
             for i, r in zip(chunk, got[1] if timed else got):
                 out[i] = _placed(r, i)

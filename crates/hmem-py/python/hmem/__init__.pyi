@@ -115,7 +115,7 @@ class Curve:
 
 OVERHEAD_BUDGET: float
 GUIDE: int
-CALIBRATION_POINTS: int
+FIRST_WAVE: int
 
 class ChunkPlan:
     """How :func:`sweep` splits points for an executor (see :func:`plan_chunks`)."""
