@@ -269,10 +269,11 @@ proptest! {
     /// under a pressure ramp from 0 to 1 over t ∈ [0, 0.19] at k = 1, tolerance 5.6e-11
     /// (found from the regressions file's third seed), where the explicit pair takes 3540
     /// accuracy-limited steps of h ≈ 1.8 τ to t = 1.94 with |hλ| read 1.1 … 1.4, below the
-    /// stiffness test's edge, against a bound of 1131. And that seed shrinks to a scene
-    /// with an opposing yan2023 free fibre (coupling −10, k = 1.85, P = 0 at t = 0) whose
-    /// flat state has two mirror fibre minimisers: its free-fibre shear is NaN there, and
-    /// the history reports its least dissipation rate as infinite (min drops the NaN).
+    /// stiffness test's edge, against a bound of 1131 (the one failure of the last run). The
+    /// scene that seed shrank through before, an opposing yan2023 free fibre (coupling −10,
+    /// k = 1.85, P = 0 at t = 0) whose flat state has no minimum over the fibre shear, now
+    /// ends with a typed stall instead of an instability at t = 2e-11 (`creep.rs`,
+    /// `failed_stages_far_below_the_limit_pressure_are_a_stall_not_an_instability`).
     #[test]
     #[ignore]
     fn histories_return_a_result_or_a_typed_error((p, spec) in creep()) {
