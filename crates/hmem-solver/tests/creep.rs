@@ -2,23 +2,9 @@
 
 mod common;
 
-use common::{hyper, viscous, with_magnet};
+use common::{creep, hyper, with_magnet};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{History, HistorySpec, Method, Problem, Program, history, history_until, solve};
-
-fn creep(p: f64, end: f64, tol: f64) -> (Problem, HistorySpec) {
-    let mut problem = hyper(1.0, p, tol);
-    problem.material = viscous();
-    problem.output_points = 41;
-    let spec = HistorySpec {
-        end,
-        outputs: vec![end],
-        pressure: Program::constant(p),
-        coupling: None,
-        method: Method::Adaptive,
-    };
-    (problem, spec)
-}
 
 fn run(problem: &Problem, spec: &HistorySpec) -> History {
     history(problem, spec, &mut |_| {}).unwrap()

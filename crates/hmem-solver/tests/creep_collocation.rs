@@ -6,23 +6,9 @@
 
 mod common;
 
-use common::{hyper, viscous, with_magnet};
+use common::{creep, with_magnet};
 use hmem_physics::{Fibre, MagnetModel};
-use hmem_solver::{Discretisation, History, HistorySpec, Method, Problem, Program, history};
-
-fn creep(p: f64, end: f64, tol: f64) -> (Problem, HistorySpec) {
-    let mut problem = hyper(1.0, p, tol);
-    problem.material = viscous();
-    problem.output_points = 41;
-    let spec = HistorySpec {
-        end,
-        outputs: vec![end],
-        pressure: Program::constant(p),
-        coupling: None,
-        method: Method::Adaptive,
-    };
-    (problem, spec)
-}
+use hmem_solver::{Discretisation, History, HistorySpec, Problem, Program, history};
 
 fn both(problem: &Problem, spec: &HistorySpec) -> (History, History) {
     let run = |solver| {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
-use hmem_solver::{Control, Magnet, Problem};
+use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program};
 
 pub fn hyper(k: f64, p: f64, tol: f64) -> Problem {
     Problem {
@@ -28,4 +28,20 @@ pub fn viscous() -> Material {
 pub fn with_magnet(mut p: Problem, model: MagnetModel, coupling: f64) -> Problem {
     p.magnet = Some(Magnet::new(model, coupling));
     p
+}
+
+/// A creep history of the `viscous` material under constant pressure `p` to `end`, its
+/// output at the end (41 output points).
+pub fn creep(p: f64, end: f64, tol: f64) -> (Problem, HistorySpec) {
+    let mut problem = hyper(1.0, p, tol);
+    problem.material = viscous();
+    problem.output_points = 41;
+    let spec = HistorySpec {
+        end,
+        outputs: vec![end],
+        pressure: Program::constant(p),
+        coupling: None,
+        method: Method::Adaptive,
+    };
+    (problem, spec)
 }
