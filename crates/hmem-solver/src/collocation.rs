@@ -438,28 +438,24 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
     /// against 8.9e-6, 5.2e-6 against 7.4e-4), where a second resolution at the same degree
     /// sees no change: it is the floor of a collocated solve's error estimate.
     fn relative_tail(sol: &Solution) -> f64 {
-        let m = sol.basis.len();
-        let sizes = Self::sizes(&sol.u);
-        [&sol.u[..m], &sol.u[m..]]
-            .iter()
-            .zip(sizes)
-            .map(|(v, size)| {
-                let c = sol.basis.coefficients(v);
-                c[m - 2].abs().max(c[m - 1].abs()) / size
-            })
-            .fold(0.0, f64::max)
+        let [a, b] = Self::last_coefficients(sol);
+        let [strain, load] = Self::sizes(&sol.u);
+        (a / strain).max(b / load)
     }
 
     /// The largest of the last two Chebyshev coefficients of a and b: the truncation error.
     fn tail(sol: &Solution) -> f64 {
+        let [a, b] = Self::last_coefficients(sol);
+        a.max(b)
+    }
+
+    /// The larger magnitude of the last two Chebyshev coefficients, of a and of b.
+    fn last_coefficients(sol: &Solution) -> [f64; 2] {
         let m = sol.basis.len();
-        [&sol.u[..m], &sol.u[m..]]
-            .iter()
-            .map(|v| {
-                let c = sol.basis.coefficients(v);
-                c[m - 2].abs().max(c[m - 1].abs())
-            })
-            .fold(0.0, f64::max)
+        [&sol.u[..m], &sol.u[m..]].map(|v| {
+            let c = sol.basis.coefficients(v);
+            c[m - 2].abs().max(c[m - 1].abs())
+        })
     }
 
     /// The scales a Newton step in a and in b is measured against: the strain, max |a − 1|,
