@@ -277,8 +277,7 @@ fn status(e: &SolverError) -> &'static str {
 /// axis, so the same problem but its pressure: `Job::column_key`) in grid order, at most
 /// [`RUN_POINTS`] a run; every other point alone.
 fn runs(grid: &Grid, todo: &[usize]) -> Vec<Vec<usize>> {
-    let needs = hmem_solver::Needs::of(&grid.columns);
-    let continued = !(needs.limit_point || needs.error_estimate || needs.fields);
+    let continued = hmem_solver::Needs::of(&grid.columns).only_equilibria();
     let pressure = grid.axes.iter().position(|a| a.key == "pressure");
     let mut runs: Vec<Vec<usize>> = Vec::new();
     // The open run of each column, by the point's indices into the other axes.

@@ -223,6 +223,13 @@ impl Needs {
         fields: true,
     };
 
+    /// Whether nothing beyond the equilibrium's scalars is needed (no limit point, error
+    /// estimate or fields): what a point continued down a column gives
+    /// ([`scalars_along_pressure`]).
+    pub fn only_equilibria(&self) -> bool {
+        !(self.limit_point || self.error_estimate || self.fields)
+    }
+
     /// What the `columns` need.
     pub fn of(columns: &[Scalar]) -> Needs {
         let has = |f: fn(&Scalar) -> bool| columns.iter().any(f);
@@ -381,8 +388,7 @@ pub fn scalars_along_pressure(
     jobs: &[&Job],
     columns: &[Scalar],
 ) -> Vec<Result<Vec<Option<f64>>, SolverError>> {
-    let needs = Needs::of(columns);
-    let equilibria_only = !(needs.limit_point || needs.error_estimate || needs.fields);
+    let equilibria_only = Needs::of(columns).only_equilibria();
     let key = jobs.first().and_then(|j| j.column_key());
     let shared = key.is_some() && jobs.iter().all(|j| j.column_key() == key);
     let Some(base) = key.filter(|_| shared && equilibria_only) else {
