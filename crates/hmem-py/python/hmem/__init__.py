@@ -192,6 +192,12 @@ def plan_chunks(overhead_s: float, point_s: float, n: int, workers: int) -> Chun
     if least >= share:
         sizes = [share] * (n // share) + ([n % share] if n % share else [])
         return ChunkPlan(tuple(sizes), least, overhead_s, point_s, workers, capped=least > share)
+    return ChunkPlan(_guided(n, workers, least), least, overhead_s, point_s, workers, capped=False)
+
+
+def _guided(n: int, workers: int, least: int) -> tuple[int, ...]:
+    """The guided schedule of ``n`` points on ``workers``: each chunk 1/(GUIDE x workers) of
+    what is left, none below ``least`` (a remainder below it joins the chunk before)."""
     sizes = []
     left = n
     while left > 0:
@@ -200,7 +206,7 @@ def plan_chunks(overhead_s: float, point_s: float, n: int, workers: int) -> Chun
             size = left
         sizes.append(size)
         left -= size
-    return ChunkPlan(tuple(sizes), least, overhead_s, point_s, workers, capped=False)
+    return tuple(sizes)
 
 
 def _sendable(scene: Any) -> Any:
@@ -308,7 +314,7 @@ def _sweep_executor(
             # per point and the client's wait less the worker's time (the round trip of a
             # task) size the rest, which is sent while the first wave still runs.
             workers = _workers(executor)
-            wave = plan_chunks(0.0, 1.0, len(todo), workers).sizes[: FIRST_WAVE * workers]
+            wave = _guided(len(todo), workers, 1)[: FIRST_WAVE * workers]
             at = 0
             for size in wave:
                 send(todo[at : at + size], timed=True)
