@@ -61,13 +61,10 @@ fn creep(
     Ok(h.final_point().map_or(f64::NAN, |p| p.pole_height))
 }
 
-fn one_equilibrium(
-    magnet: Magnet,
-    wrinkling: Wrinkling,
-    solver: Discretisation,
-    tolerance: f64,
-) -> Result<f64, Box<dyn std::error::Error>> {
-    let problem = Problem {
+/// The hyperelastic membrane at k = 1 and P = 0.6 under `magnet`, no output grid: the
+/// equilibrium, reference and limit workloads.
+fn at_p06(magnet: Magnet, wrinkling: Wrinkling, solver: Discretisation, tolerance: f64) -> Problem {
+    Problem {
         wrinkling,
         solver,
         prestretch: 1.0,
@@ -76,7 +73,16 @@ fn one_equilibrium(
         magnet: Some(magnet),
         tolerance,
         output_points: 0,
-    };
+    }
+}
+
+fn one_equilibrium(
+    magnet: Magnet,
+    wrinkling: Wrinkling,
+    solver: Discretisation,
+    tolerance: f64,
+) -> Result<f64, Box<dyn std::error::Error>> {
+    let problem = at_p06(magnet, wrinkling, solver, tolerance);
     // A hundred solves, so that the count is the solver's and not the process start-up's.
     let mut height = 0.0;
     for _ in 0..100 {
@@ -87,16 +93,7 @@ fn one_equilibrium(
 
 /// The pole height of the `equilibrium` workload shot at tolerance 1e-12 (once).
 fn one_reference(magnet: Magnet) -> Result<f64, Box<dyn std::error::Error>> {
-    let problem = Problem {
-        wrinkling: Wrinkling::Flagged,
-        solver: Discretisation::Shooting,
-        prestretch: 1.0,
-        control: Control::Pressure(0.6),
-        material: Material::hyperelastic(),
-        magnet: Some(magnet),
-        tolerance: 1e-12,
-        output_points: 0,
-    };
+    let problem = at_p06(magnet, Wrinkling::Flagged, Discretisation::Shooting, 1e-12);
     Ok(equilibrium(&problem, None)?.pole_height)
 }
 
@@ -249,16 +246,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         // `limit MODEL FIBRE SOLVER TOL`: 10 × the limit point at k = 1 (hyperelastic).
         "limit" => {
-            let problem = Problem {
-                wrinkling: Wrinkling::Flagged,
-                solver,
-                prestretch: 1.0,
-                control: Control::Pressure(0.6),
-                material: Material::hyperelastic(),
-                magnet: Some(magnet),
-                tolerance,
-                output_points: 0,
-            };
+            let problem = at_p06(magnet, Wrinkling::Flagged, solver, tolerance);
             let mut p = 0.0;
             for _ in 0..10 {
                 p = hmem_solver::limit_point(std::hint::black_box(&problem))?.pressure;
