@@ -221,6 +221,9 @@ pub fn parse_scene(text: &str) -> Result<Scene, IoError> {
         };
         return Err(IoError::scene("", message));
     }
+    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
+        objects_are_objects(&value)?;
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let scene: Scene = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = json_path(e.path());
@@ -229,6 +232,30 @@ pub fn parse_scene(text: &str) -> Result<Scene, IoError> {
     // Trailing text after the object is a syntax error too.
     de.end().map_err(|e| IoError::scene("", e.to_string()))?;
     Ok(scene)
+}
+
+/// serde reads a struct from an array of its fields in order as well (`"time": [5]` as
+/// an end time of 5): the scene's objects are refused in any other form, at their path.
+fn objects_are_objects(root: &serde_json::Value) -> Result<(), IoError> {
+    let mut objects: Vec<(String, &serde_json::Value)> = ["material", "magnet", "time"]
+        .iter()
+        .filter_map(|key| root.get(key).map(|v| (key.to_string(), v)))
+        .collect();
+    if let Some(branches) = root.pointer("/material/maxwell").and_then(|v| v.as_array()) {
+        objects.extend(
+            branches
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (format!("material.maxwell[{i}]"), v)),
+        );
+    }
+    match objects.into_iter().find(|(_, v)| v.is_array()) {
+        Some((path, v)) => Err(IoError::scene(
+            &path,
+            format!("expected an object (docs/scene.md), got {}", json_kind(v)),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// What a JSON value is, for messages: `an array`, `a number`, ...

@@ -682,6 +682,27 @@ fn json_that_is_not_an_object_is_named() {
     assert_error("[1, ", "", "EOF while parsing");
 }
 
+/// serde would read a struct from an array of its fields (`"time": [5]` as end 5): the
+/// scene's objects are objects, refused in array form at their path.
+#[test]
+fn objects_given_as_arrays_are_refused_at_their_path() {
+    for (text, path) in [
+        (r#"{"pressure": 0.6, "time": [10]}"#, "time"),
+        (r#"{"pressure": 0.6, "material": [[]]}"#, "material"),
+        (r#"{"pressure": 0.6, "magnet": ["qu2024", 0.5]}"#, "magnet"),
+        (
+            r#"{"pressure": 0.6, "material": {"maxwell": [{"fraction": 0.5, "relaxation_time": 1}, [0.5, 1]]}}"#,
+            "material.maxwell[1]",
+        ),
+    ] {
+        assert_error(
+            text,
+            path,
+            "expected an object (docs/scene.md), got an array",
+        );
+    }
+}
+
 #[test]
 fn a_byte_order_mark_is_accepted() {
     let scene = parse_scene("\u{feff}{\"pressure\": 0.6}").unwrap();

@@ -157,8 +157,14 @@ fn check_text(text: &str, value: Option<&Value>) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+// A fixed seed, so that CI runs the same texts every time; a failure found elsewhere goes
+// into the regressions file beside this test (as the array-for-an-object case did).
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 512,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(16),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn any_text_gives_a_scene_or_a_typed_error(text in any::<String>()) {
