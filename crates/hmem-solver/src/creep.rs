@@ -23,6 +23,7 @@ mod control;
 mod fold_watch;
 mod ramp;
 mod stiff;
+mod switch;
 
 use std::cell::{Cell, RefCell};
 
@@ -86,6 +87,8 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     chord: RefCell<(Option<Chord>, ChordStats)>,
     /// The last collocated fold, where the next fold's extended system starts.
     fold_state: RefCell<Option<FoldState>>,
+    /// The stiff method's number of sequences, and so its order (`stiff::sequences_for`).
+    sequences: usize,
 }
 
 /// One stage: the equilibrium under given ξ, its stretches and its creep rate at the nodes.
@@ -109,6 +112,9 @@ pub(crate) enum Integrator {
     #[cfg_attr(not(test), allow(dead_code))]
     Implicit,
 }
+
+/// The order of the explicit pair's local error estimate (Dormand–Prince 5(4)).
+const EXPLICIT_ERROR_ORDER: f64 = 5.0;
 
 /// Tolerance of the equilibria inside the time stepper relative to the history's own.
 const EQUILIBRIUM_TOL: f64 = 0.1;
@@ -144,6 +150,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             solver: Discretisation::Shooting,
             chord: RefCell::new((None, ChordStats::default())),
             fold_state: RefCell::new(None),
+            sequences: stiff::sequences_for(tol),
         }
     }
 
@@ -535,23 +542,26 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
 /// stiff method with its linear model (recomputed when stale), the steps it took with it,
 /// and whether the model is fresh (computed at the state the next step starts from).
 enum Stepper {
-    Explicit(stiff::StiffnessTest),
+    Explicit(switch::StiffnessTest),
     Implicit {
         model: Option<stiff::LinearModel>,
         age: usize,
         fresh: bool,
         life: stiff::ModelLife,
+        /// The trial of the stiff method against the pair, while it runs.
+        trial: Option<switch::Trial>,
     },
 }
 
 impl Stepper {
-    /// The stiff method, its linear model still to be computed.
-    fn implicit() -> Self {
+    /// The stiff method, its linear model still to be computed (on `trial`, if given).
+    fn implicit(trial: Option<switch::Trial>) -> Self {
         Self::Implicit {
             model: None,
             age: 0,
             fresh: false,
             life: stiff::ModelLife::new(MODEL_STEPS),
+            trial,
         }
     }
 }
@@ -625,10 +635,10 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
         let mut control =
             StepController::new(method.problem.material, method.tol, method.problem.spec.end);
         let stepper = if method.integrator == Integrator::Implicit {
-            control.set_error_order(stiff::ERROR_ORDER);
-            Stepper::implicit()
+            control.set_error_order(method.sequences as f64);
+            Stepper::implicit(None)
         } else {
-            Stepper::Explicit(stiff::StiffnessTest::default())
+            Stepper::Explicit(switch::StiffnessTest::default())
         };
         Ok(Start::Ready(Self {
             method,
@@ -747,6 +757,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                 fresh: false,
                 age,
                 life,
+                ..
             } = &mut self.stepper
             {
                 // A model from an earlier state may be what the error is: renew it once,
@@ -799,16 +810,23 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     }
 
     /// After an accepted step: the explicit pair's stiffness test (only with no fold in
-    /// sight, and when the integrator is chosen automatically) and, once stiff, the switch
-    /// to the stiff method; the stiff method's count of steps with its model.
+    /// sight, and when the integrator is chosen automatically) and the switch to the stiff
+    /// method it calls for, for good or on trial (`switch`); the stiff method's count of
+    /// steps with its model, and the end of its trial.
     fn after_accepted(&mut self, h_lambda: f64) {
         let automatic = self.method.integrator == Integrator::Automatic;
         let far = matches!(self.watch.approach(self.t), Approach::Far);
+        let (t, work) = (self.t, self.work());
         match &mut self.stepper {
             Stepper::Explicit(test) => {
-                if test.stiff_after(h_lambda) && automatic && far {
-                    self.stepper = Stepper::implicit();
-                    self.control.set_error_order(stiff::ERROR_ORDER);
+                let trial = match test.after_step(h_lambda, t, work) {
+                    switch::Verdict::Explicit => return,
+                    switch::Verdict::Stiff => None,
+                    switch::Verdict::Trial(trial) => Some(trial),
+                };
+                if automatic && far {
+                    self.stepper = Stepper::implicit(trial);
+                    self.control.set_error_order(self.method.sequences as f64);
                 }
             }
             Stepper::Implicit {
@@ -816,6 +834,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                 age,
                 fresh,
                 life,
+                trial,
             } => {
                 self.stats.implicit_steps += 1;
                 if *fresh {
@@ -827,8 +846,22 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                     let (nodes, xi, stage) = (&self.nodes, &self.xi, &self.stage);
                     self.method.refresh_local(m, self.t, nodes, xi, stage);
                 }
+                match trial.as_mut().map(|tr| tr.after_step(t, work)) {
+                    None | Some(switch::Outcome::Running) => {}
+                    Some(switch::Outcome::Won) => *trial = None,
+                    Some(switch::Outcome::Lost(test)) => {
+                        self.stepper = Stepper::Explicit(test);
+                        self.control.set_error_order(EXPLICIT_ERROR_ORDER);
+                    }
+                }
             }
         }
+    }
+
+    /// The work of the history so far in equilibria (`switch`): the stages, the stiff
+    /// method's probes, and the observation of every accepted state.
+    fn work(&self) -> usize {
+        self.stats.equilibria + switch::OBSERVATION_WORK * self.stats.steps
     }
 
     /// Gives the stiff method a linear model at the current state when it has none, when
@@ -840,6 +873,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             age,
             fresh,
             life,
+            ..
         } = &mut self.stepper
         else {
             return;

@@ -262,18 +262,16 @@ proptest! {
     /// as often as it goes stale and retries a step rejected for a stale model at the same
     /// size (docs/model.md §5, "How long a model serves"): the zhao2019 kind of the
     /// regressions file (k = 1.895, τ = 2.4e-9, tolerance 2e-12, a coupling ramp through
-    /// 2.05), whose stiff steps alternated rejected and accepted on its way to the loss of a
-    /// tension equilibrium, reaches it (a typed error at t = 140.86) in 1080 attempts, 142
-    /// rejected, where it took 8098 and its bound is 2180. Still
-    /// beyond the bound: a branch relaxing under a moving load, τ = 3.4e-5 (fraction 0.32)
-    /// under a pressure ramp from 0 to 1 over t ∈ [0, 0.19] at k = 1, tolerance 5.6e-11
-    /// (found from the regressions file's third seed), where the explicit pair takes 3540
-    /// accuracy-limited steps of h ≈ 1.8 τ to t = 1.94 with |hλ| read 1.1 … 1.4, below the
-    /// stiffness test's edge, against a bound of 1131 (the one failure of the last run). The
-    /// scene that seed shrank through before, an opposing yan2023 free fibre (coupling −10,
-    /// k = 1.85, P = 0 at t = 0) whose flat state has no minimum over the fibre shear, now
-    /// ends with a typed stall instead of an instability at t = 2e-11 (`creep.rs`,
-    /// `failed_stages_far_below_the_limit_pressure_are_a_stall_not_an_instability`).
+    /// 2.05) reaches its typed loss of tension in 1080 attempts, where it took 8098 and its
+    /// bound is 2180. A fast branch held by its accuracy now tries the stiff method
+    /// (`creep/switch.rs`), and the stiff method takes up to 8 sequences where the tolerance
+    /// allows. Still beyond the bound: the regressions file's third seed, a branch of
+    /// τ = 3.4e-5 (fraction 0.32) under a pressure ramp to the fold (k = 1.82, P from 1e-6 to
+    /// 0.77 over t ∈ [0, 1.06], relaxed wrinkling) at tolerance 5.6e-11, where the stiff
+    /// method of 6 sequences (the most whose precision is within 5.6e-11) takes 1575 steps to
+    /// t_c = 1.0315 against a bound of 1130: its order there is about 2 (docs/model.md §5,
+    /// "Stiff relaxation"). With 8 sequences whatever the tolerance it takes 246 and the
+    /// whole test passes (87 s), but the precision of a step is then 3.4e-10.
     #[test]
     #[ignore]
     fn histories_return_a_result_or_a_typed_error((p, spec) in creep()) {

@@ -35,7 +35,8 @@ impl StepController {
         Self { h, exponent: 0.2 }
     }
 
-    /// The local error estimate of the integrator is O(h^order) (3 for ROS34PW2).
+    /// The local error estimate of the integrator is O(h^order) (5 for the explicit pair, K
+    /// for the stiff method of K sequences).
     pub fn set_error_order(&mut self, order: f64) {
         self.exponent = 1.0 / order;
     }

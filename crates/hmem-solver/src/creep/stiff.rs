@@ -39,13 +39,32 @@ use crate::history::HistoryStats;
 use crate::radial::{Nodes, nodal_to_local, rate_to_nodal};
 use crate::small_strain::SHOT_PRECISION;
 
-/// The number of sequences K, and so the order of T_KK. Each step costs K(K − 1)/2 + 1
-/// equilibria; 6 is the best of 4 … 7 for 20 branches at tolerances 1e-6 … 1e-10 (fewer
-/// steps pay for the longer ones, and every step also costs the observation of its state).
-pub(super) const SEQUENCES: usize = 6;
+/// The number of sequences K, and so the order of T_KK, at most. Each step costs
+/// K(K − 1)/2 + 1 equilibria, and fewer steps pay for the longer ones. A fast branch that
+/// follows a moving state (a pressure ramp, a slower branch creeping to the fold) sits
+/// between the stiff and the non-stiff limit (|hλ| ≈ 2 … 40 over the sub-steps), where the
+/// error of T_KK falls off much more slowly than h^K: at K = 6 the steps shrank 3–4 times
+/// per decade of the tolerance, unchanged by a fresh linear model every step or by
+/// equilibria 100 times tighter. Equilibria per history at K = 6, 7, 8 (docs/model.md §5,
+/// "Stiff relaxation"): a branch of τ = 3.4e-5 under a ramp to the fold at tolerance
+/// 5.6e-10, 13603, –, 5680; two branches of τ = 1e-3 and 1 to the fold at 1e-9, 8391, –,
+/// 4459; 20 branches over six decades at 1e-8, 2614, 2344, 2511 (K = 10: 11614); one branch
+/// relaxed to t = 1e9, which pays for the longer steps, 645, 729, 885.
+const MOST_SEQUENCES: usize = 8;
 
-/// The local error estimate T_KK − T_K,K−1 is O(h^K): the controller's exponent is 1/K.
-pub(super) const ERROR_ORDER: f64 = SEQUENCES as f64;
+/// The number of sequences below which a step is never taken: the order the method had at
+/// every tolerance before the higher ones (and its precision floor below 3e-11).
+const FEWEST_SEQUENCES: usize = 6;
+
+/// The number of sequences K for the tolerance `tol`: the most, up to [`MOST_SEQUENCES`],
+/// whose precision ([`noise_gain`] times [`SHOT_PRECISION`]) is within the tolerance, so
+/// that a higher order never costs accuracy (K = 8 from 3.4e-10, 7 from 1.0e-10, else 6).
+pub(super) fn sequences_for(tol: f64) -> usize {
+    (FEWEST_SEQUENCES..=MOST_SEQUENCES)
+        .rev()
+        .find(|&k| noise_gain(k) * SHOT_PRECISION <= tol)
+        .unwrap_or(FEWEST_SEQUENCES)
+}
 
 /// Aitken–Neville extrapolation of the sequences' results `t[j]` (n_j = j + 1 sub-steps) in
 /// place: afterwards `t[K−1]` is T_KK; returns T_K,K−1 as well (for the error estimate).
@@ -70,52 +89,17 @@ fn extrapolate_sequences(t: &mut [Vec<f64>]) -> Vec<f64> {
     below
 }
 
-/// How much T_KK amplifies independent errors δ of the sequences' results:
-/// Σ_j |∂T_KK/∂T_j1| (302 for K = 6; 66 for the error estimate T_KK − T_K,K−1). The last
-/// sub-step of every sequence lands a relaxed branch on its quasi-static ξ, which follows
-/// the stretches of that stage's equilibrium, so δ is the precision of those stretches, and
-/// the result of a step carries ~302 δ whatever h.
-fn noise_gain() -> f64 {
-    let mut t: Vec<Vec<f64>> = (0..SEQUENCES)
-        .map(|j| {
-            (0..SEQUENCES)
-                .map(|i| f64::from(u8::from(i == j)))
-                .collect()
-        })
+/// How much T_KK of `k` sequences amplifies independent errors δ of their results:
+/// Σ_j |∂T_KK/∂T_j1| (302 for K = 6, 1007 for 7, 3392 for 8). The last sub-step of every
+/// sequence lands a relaxed branch on its quasi-static ξ, which follows the stretches of
+/// that stage's equilibrium, so δ is the precision of those stretches, and the result of a
+/// step carries ~302 δ (K = 6) whatever h.
+pub(super) fn noise_gain(k: usize) -> f64 {
+    let mut t: Vec<Vec<f64>> = (0..k)
+        .map(|j| (0..k).map(|i| f64::from(u8::from(i == j))).collect())
         .collect();
     extrapolate_sequences(&mut t);
-    t[SEQUENCES - 1].iter().map(|w| w.abs()).sum()
-}
-
-/// Hairer's stiffness test on the accepted Dormand–Prince steps.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct StiffnessTest {
-    stiff: usize,
-    calm: usize,
-}
-
-impl StiffnessTest {
-    /// |hλ| beyond which the pair is held by its stability. Its stability interval on the
-    /// negative real axis ends near 3.3, and the estimate of stability-limited steps
-    /// settles at 3.2–3.3 (Hairer's DOPRI5 tests 3.25, which such steps can straddle for
-    /// hundreds of steps); accuracy-limited steps of the reference scenes stay below 1.
-    const EDGE: f64 = 2.5;
-    const STIFF_STEPS: usize = 15;
-    const CALM_STEPS: usize = 6;
-
-    /// Takes the |hλ| estimate of an accepted step; true once the scene is stiff.
-    pub fn stiff_after(&mut self, h_lambda: f64) -> bool {
-        if h_lambda > Self::EDGE {
-            self.calm = 0;
-            self.stiff += 1;
-        } else {
-            self.calm += 1;
-            if self.calm >= Self::CALM_STEPS {
-                self.stiff = 0;
-            }
-        }
-        self.stiff >= Self::STIFF_STEPS
-    }
+    t[k - 1].iter().map(|w| w.abs()).sum()
 }
 
 /// How many accepted steps the stiff method's linear model serves before it is renewed.
@@ -564,8 +548,8 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
         };
         // λ0 at the times solved so far in this step, to start each stage's Newton.
         let mut known: Vec<(f64, f64)> = vec![(0.0, first.pole_stretch)];
-        let mut results: Vec<Vec<f64>> = Vec::with_capacity(SEQUENCES);
-        for j in 1..=SEQUENCES {
+        let mut results: Vec<Vec<f64>> = Vec::with_capacity(self.sequences);
+        for j in 1..=self.sequences {
             let hj = h / j as f64;
             let factored = model.factor(hj).ok_or_else(singular)?;
             let mut y = xi.to_vec();
@@ -615,7 +599,7 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
     /// that took it for the error held a zhao2019 history at tolerance 2e-12 to steps of
     /// 1e-5 where its time scale is 1, so the step is judged against this floor instead.
     fn noise_floor(&self) -> f64 {
-        noise_gain() * SHOT_PRECISION / self.tol
+        noise_gain(self.sequences) * SHOT_PRECISION / self.tol
     }
 }
 
@@ -730,7 +714,7 @@ mod tests {
         );
         let last = orders[orders.len() - 1];
         assert!(
-            (last - SEQUENCES as f64).abs() < 0.5,
+            (last - sequences_for(1e-12) as f64).abs() < 0.5,
             "{orders:?} {errors:?}"
         );
     }
@@ -771,10 +755,10 @@ mod tests {
         );
     }
 
-    /// One extrapolation step for y' = f(t, y) (scalar) with the approximation `j` of ∂f/∂y:
-    /// (T_KK, T_K,K−1).
-    fn step(f: &dyn Fn(f64, f64) -> f64, j: f64, t: f64, y: f64, h: f64) -> (f64, f64) {
-        let mut results: Vec<Vec<f64>> = (1..=SEQUENCES)
+    /// One extrapolation step for y' = f(t, y) (scalar) with the approximation `j` of ∂f/∂y
+    /// and `k` sequences: (T_KK, T_K,K−1).
+    fn step_k(k: usize, f: &dyn Fn(f64, f64) -> f64, j: f64, t: f64, y: f64, h: f64) -> (f64, f64) {
+        let mut results: Vec<Vec<f64>> = (1..=k)
             .map(|n| {
                 let hn = h / n as f64;
                 let mut v = y;
@@ -785,10 +769,16 @@ mod tests {
             })
             .collect();
         let below = extrapolate_sequences(&mut results);
-        (results[SEQUENCES - 1][0], below[0])
+        (results[k - 1][0], below[0])
+    }
+
+    /// [`step_k`] with the fewest sequences.
+    fn step(f: &dyn Fn(f64, f64) -> f64, j: f64, t: f64, y: f64, h: f64) -> (f64, f64) {
+        step_k(FEWEST_SEQUENCES, f, j, t, y, h)
     }
 
     fn global_error(
+        k: usize,
         f: &dyn Fn(f64, f64) -> f64,
         j: &dyn Fn(f64, f64) -> f64,
         exact: f64,
@@ -797,17 +787,18 @@ mod tests {
         let (mut t, mut y) = (0.0, 1.0);
         let h = 2.0 / n as f64;
         for _ in 0..n {
-            y = step(f, j(t, y), t, y, h).0;
+            y = step_k(k, f, j(t, y), t, y, h).0;
             t += h;
         }
         (y - exact).abs()
     }
 
     /// Order K (at least) for a non-autonomous, non-linear problem, with the exact Jacobian
-    /// and with a wrong one (a W-method keeps its order with any matrix).
+    /// and with a wrong one (a W-method keeps its order with any matrix), for every K in use.
     #[test]
     fn extrapolation_converges_with_order_k_for_any_jacobian() {
-        // y' = −y² + cos t, y(0) = 1, to t = 2; the reference with many short steps.
+        // y' = −y² + cos t, y(0) = 1, to t = 2; the reference with many short steps. Four
+        // and eight steps keep the errors of K = 8 (2e-10 at eight) above the reference's.
         let f = |t: f64, y: f64| -y * y + t.cos();
         let exact_jacobian = |_: f64, y: f64| -2.0 * y;
         let wrong_jacobian = |_: f64, y: f64| -0.3 * y + 0.7;
@@ -815,21 +806,31 @@ mod tests {
             let (mut t, mut y) = (0.0, 1.0);
             let n = 400;
             for _ in 0..n {
-                y = step(&f, exact_jacobian(t, y), t, y, 2.0 / n as f64).0;
+                y = step_k(
+                    MOST_SEQUENCES,
+                    &f,
+                    exact_jacobian(t, y),
+                    t,
+                    y,
+                    2.0 / n as f64,
+                )
+                .0;
                 t += 2.0 / n as f64;
             }
             y
         };
-        for j in [&exact_jacobian as &dyn Fn(f64, f64) -> f64, &wrong_jacobian] {
-            let (e1, e2) = (
-                global_error(&f, j, exact, 32),
-                global_error(&f, j, exact, 64),
-            );
-            let order = (e1 / e2).log2();
-            assert!(
-                order > SEQUENCES as f64 - 0.3,
-                "order {order} ({e1:e}, {e2:e})"
-            );
+        for k in FEWEST_SEQUENCES..=MOST_SEQUENCES {
+            for j in [&exact_jacobian as &dyn Fn(f64, f64) -> f64, &wrong_jacobian] {
+                let (e1, e2) = (
+                    global_error(k, &f, j, exact, 4),
+                    global_error(k, &f, j, exact, 8),
+                );
+                let order = (e1 / e2).log2();
+                assert!(
+                    order > k as f64 - 0.3,
+                    "K = {k}: order {order} ({e1:e}, {e2:e})"
+                );
+            }
         }
     }
 
@@ -855,10 +856,11 @@ mod tests {
     /// the nodes 1/n_j (the extrapolation is that polynomial's value at h = 0).
     #[test]
     fn noise_gain_is_the_sum_of_the_extrapolation_weights() {
-        let x: Vec<f64> = (1..=SEQUENCES).map(|n| 1.0 / n as f64).collect();
-        let sum: f64 = (0..SEQUENCES)
+        let k = FEWEST_SEQUENCES;
+        let x: Vec<f64> = (1..=k).map(|n| 1.0 / n as f64).collect();
+        let sum: f64 = (0..k)
             .map(|a| {
-                (0..SEQUENCES)
+                (0..k)
                     .filter(|&b| b != a)
                     .map(|b| x[b] / (x[b] - x[a]))
                     .product::<f64>()
@@ -866,11 +868,26 @@ mod tests {
             })
             .sum();
         assert!(
-            (noise_gain() - sum).abs() < 1e-9 * sum,
+            (noise_gain(k) - sum).abs() < 1e-9 * sum,
             "{} vs {sum}",
-            noise_gain()
+            noise_gain(k)
         );
         assert!((sum - 301.933_333_333).abs() < 1e-6, "{sum}");
+    }
+
+    /// The order follows the tolerance: the most sequences whose precision is within it.
+    #[test]
+    fn the_number_of_sequences_keeps_the_step_within_the_tolerance() {
+        for (tol, k) in [
+            (1e-6, 8),
+            (3.4e-10, 8),
+            (3.3e-10, 7),
+            (1.01e-10, 7),
+            (1e-10, 6),
+        ] {
+            assert_eq!(sequences_for(tol), k, "tolerance {tol}");
+        }
+        assert_eq!(sequences_for(1e-12), FEWEST_SEQUENCES);
     }
 
     /// A model that fails at age a (its rejection cured by a renewed one) sets the life to
