@@ -12,10 +12,11 @@
 //! component to nothing (R(∞) = 0) and the steps grow with the solution's own time scale
 //! once the branches have relaxed.
 //!
-//! - The switch is Hairer's stiffness test of the Dormand–Prince pair: h‖k7 − k6‖/‖y7 − y6‖
-//!   estimates |hλ| of the dominant eigenvalue; 15 accepted steps above 2.5 (near the edge
-//!   of the pair's stability interval on the real axis, 3.3) without 6 in a row below it
-//!   make the scene stiff. A scene that never tests stiff runs exactly as before.
+//! - When the stepper switches (Hairer's stiffness test of the Dormand–Prince pair, and a
+//!   trial of this method where a fast branch holds the pair by its accuracy) is `switch`'s.
+//!   A scene that never tests stiff runs exactly as before.
+//! - K follows the tolerance ([`sequences_for`]): up to 8, as far as the precision of a step
+//!   allows.
 //! - Linearly implicit Euler has an expansion in powers of h for any matrix J̃ in place of
 //!   the Jacobian ∂ξ̇/∂ξ (a W-method), so T_KK keeps its order with an approximate, reused
 //!   J̃; only the damping of stiff components needs J̃ to hold the stiff part.
