@@ -21,6 +21,12 @@ pub struct Nodes {
     weight: Vec<f64>,
 }
 
+/// Components interpolated together by [`Nodes::interpolate`] beyond the fixed widths.
+const BLOCK: usize = 8;
+
+/// Nodes whose barycentric weights [`Nodes::interpolate`] keeps on the stack.
+const STACK_NODES: usize = 128;
+
 impl Nodes {
     /// `n + 1` nodes (n ≥ 1).
     pub fn new(n: usize) -> Self {
@@ -83,23 +89,55 @@ impl Nodes {
         }
     }
 
-    /// [`Self::interpolate`] for any width.
+    /// [`Self::interpolate`] for any width: the barycentric weights of `r` first, then the
+    /// values in blocks of [`BLOCK`] components whose sums stay in registers over the nodes
+    /// (a sum per component kept in `out` was loaded and stored at every node: 45 % of the
+    /// instructions of a history of 20 branches).
     fn interpolate_long(&self, values: &[f64], width: usize, s: f64, out: &mut [f64]) {
+        // On the stack for the node counts the histories choose (up to 97), as this runs
+        // at every right-hand-side evaluation.
+        let (mut stack, mut heap) = ([0.0; STACK_NODES], Vec::new());
+        let weights: &mut [f64] = if self.s.len() <= STACK_NODES {
+            &mut stack[..self.s.len()]
+        } else {
+            heap.resize(self.s.len(), 0.0);
+            &mut heap
+        };
         let mut den = 0.0;
-        out.fill(0.0);
-        for (j, (&sj, &wj)) in self.s.iter().zip(&self.weight).enumerate() {
+        for (j, ((&sj, &wj), c)) in self
+            .s
+            .iter()
+            .zip(&self.weight)
+            .zip(weights.iter_mut())
+            .enumerate()
+        {
             let d = s - sj;
             if d == 0.0 {
                 out.copy_from_slice(&values[j * width..(j + 1) * width]);
                 return;
             }
-            let c = wj / d;
-            den += c;
-            for (o, v) in out.iter_mut().zip(&values[j * width..(j + 1) * width]) {
-                *o += c * v;
+            *c = wj / d;
+            den += *c;
+        }
+        let weights = &*weights;
+        let rows = || values.chunks_exact(width).zip(weights);
+        for block in 0..width / BLOCK {
+            let start = block * BLOCK;
+            let mut acc = [0.0; BLOCK];
+            for (row, &c) in rows() {
+                let v = &row[start..start + BLOCK];
+                for k in 0..BLOCK {
+                    acc[k] += c * v[k];
+                }
+            }
+            for (o, a) in out[start..start + BLOCK].iter_mut().zip(&acc) {
+                *o = a / den;
             }
         }
-        out.iter_mut().for_each(|o| *o /= den);
+        for (k, o) in out.iter_mut().enumerate().skip(width / BLOCK * BLOCK) {
+            let sum: f64 = rows().map(|(row, c)| c * row[k]).sum();
+            *o = sum / den;
+        }
     }
 
     /// Chebyshev coefficients of nodal values (one component), by the O(N²) cosine sum;
@@ -211,6 +249,33 @@ mod tests {
         let mut three_long = [0.0; 3];
         nodes.interpolate_long(&vals[..3 * nodes.len()], 3, 0.37 * 0.37, &mut three_long);
         assert_eq!(three, three_long);
+    }
+
+    /// A wide field (two blocks and a remainder) interpolates as each of its components
+    /// alone, in both blocks and the remainder, on the heap beyond the stack's node count.
+    #[test]
+    fn wide_fields_interpolate_as_their_components_alone() {
+        for n in [12, STACK_NODES + 4] {
+            let nodes = Nodes::new(n);
+            let width = 2 * BLOCK + 3;
+            let vals: Vec<f64> = (0..width * nodes.len())
+                .map(|i| (i as f64 * 0.37).cos())
+                .collect();
+            for r in [0.0, 0.21, 0.5, 0.93, 1.0] {
+                let mut wide = vec![0.0; width];
+                nodes.interpolate(&vals, width, r, &mut wide);
+                for (c, w) in wide.iter().enumerate() {
+                    let column: Vec<f64> = vals.iter().skip(c).step_by(width).copied().collect();
+                    let mut alone = [0.0];
+                    nodes.interpolate(&column, 1, r, &mut alone);
+                    assert!(
+                        (w - alone[0]).abs() <= 1e-14 * (1.0 + alone[0].abs()),
+                        "n = {n}, r = {r}, component {c}: {w} vs {}",
+                        alone[0]
+                    );
+                }
+            }
+        }
     }
 
     #[test]
