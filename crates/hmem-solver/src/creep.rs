@@ -511,9 +511,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         Ok((ynew, err, st, h_lambda))
     }
 
-    /// One step of size `h` from (t, ξ) by the integrator `stepper` is at: the new ξ, its
-    /// error estimate and the stage at the new point, and |hλ| for an explicit step or the
-    /// noise floor of the equilibria (relative to the tolerance) for a stiff one.
+    /// One step of size `h` from (t, ξ) by the integrator `stepper` is at ([`Taken`]).
     #[allow(clippy::too_many_arguments)]
     fn single_step(
         &self,
@@ -524,18 +522,46 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         xi: &[f64],
         first: &Stage,
         stats: &mut HistoryStats,
-    ) -> Result<(Vec<f64>, f64, Stage, f64), SolverError> {
+    ) -> Result<Taken, SolverError> {
         match stepper {
-            Stepper::Explicit(_) => self.dormand_prince_step(t, h, nodes, xi, first, stats),
-            Stepper::Implicit { model, .. } => {
+            Stepper::Explicit(_) => {
+                let (xi, err, stage, h_lambda) =
+                    self.dormand_prince_step(t, h, nodes, xi, first, stats)?;
+                Ok(Taken {
+                    xi,
+                    err,
+                    stage,
+                    h_lambda,
+                    free_order: None,
+                })
+            }
+            Stepper::Implicit { model, order, .. } => {
                 let model = model.as_ref().ok_or(SolverError::NoConvergence {
                     what: "the stiff creep step (no linear model)",
                     evaluations: 0,
                 })?;
-                self.extrapolation_step(t, h, nodes, xi, first, model, stats)
+                let s = self.extrapolation_step(t, h, nodes, xi, first, model, *order, stats)?;
+                Ok(Taken {
+                    xi: s.xi,
+                    err: s.err,
+                    stage: s.stage,
+                    h_lambda: s.floor,
+                    free_order: s.free_order,
+                })
             }
         }
     }
+}
+
+/// One step by either integrator ([`Adaptive::single_step`]): the new ξ, its error
+/// estimate, the stage at the new point, |hλ| (explicit) or the noise floor (stiff), and the
+/// fewest sequences that would let the next stiff step grow freely.
+struct Taken {
+    xi: Vec<f64>,
+    err: f64,
+    stage: Stage,
+    h_lambda: f64,
+    free_order: Option<usize>,
 }
 
 /// Where the integrator of a history is: the explicit pair with its stiffness test, or the
@@ -550,18 +576,23 @@ enum Stepper {
         life: stiff::ModelLife,
         /// The trial of the stiff method against the pair, while it runs.
         trial: Option<switch::Trial>,
+        /// The sequences of the next step: the most the tolerance allows
+        /// ([`Adaptive::sequences`]), or fewer where those let the steps grow as fast.
+        order: usize,
     },
 }
 
 impl Stepper {
-    /// The stiff method, its linear model still to be computed (on `trial`, if given).
-    fn implicit(trial: Option<switch::Trial>) -> Self {
+    /// The stiff method of at most `order` sequences, its linear model still to be computed
+    /// (on `trial`, if given).
+    fn implicit(trial: Option<switch::Trial>, order: usize) -> Self {
         Self::Implicit {
             model: None,
             age: 0,
             fresh: false,
             life: stiff::ModelLife::new(MODEL_STEPS),
             trial,
+            order,
         }
     }
 }
@@ -636,7 +667,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             StepController::new(method.problem.material, method.tol, method.problem.spec.end);
         let stepper = if method.integrator == Integrator::Implicit {
             control.set_error_order(method.sequences as f64);
-            Stepper::implicit(None)
+            Stepper::implicit(None, method.sequences)
         } else {
             Stepper::Explicit(switch::StiffnessTest::default())
         };
@@ -741,7 +772,13 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             &self.stage,
             &mut self.stats,
         );
-        let (xi, err, stage, h_lambda) = match taken {
+        let Taken {
+            xi,
+            err,
+            stage,
+            h_lambda,
+            free_order,
+        } = match taken {
             Ok(r) => r,
             Err(e) if fold_within(&e) => {
                 // A stage found no equilibrium: the fold lies within this step.
@@ -767,6 +804,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             } else {
                 self.control.reject(attempt, err);
             }
+            self.full_order();
             return Ok(StepOutcome::Rejected);
         }
         let tn = if attempt.hits_stop {
@@ -801,7 +839,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             // h_lambda is the stiff step's noise floor: the tolerance was out of reach.
             self.stats.precision_limited += 1;
         }
-        self.after_accepted(h_lambda);
+        self.after_accepted(h_lambda, free_order);
         Ok(if attempt.hits_stop {
             StepOutcome::ReachedStop
         } else {
@@ -813,7 +851,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     /// sight, and when the integrator is chosen automatically) and the switch to the stiff
     /// method it calls for, for good or on trial (`switch`); the stiff method's count of
     /// steps with its model, and the end of its trial.
-    fn after_accepted(&mut self, h_lambda: f64) {
+    fn after_accepted(&mut self, h_lambda: f64, free_order: Option<usize>) {
         let automatic = self.method.integrator == Integrator::Automatic;
         let far = matches!(self.watch.approach(self.t), Approach::Far);
         let (t, work) = (self.t, self.work());
@@ -825,7 +863,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                     switch::Verdict::Trial(trial) => Some(trial),
                 };
                 if automatic && far {
-                    self.stepper = Stepper::implicit(trial);
+                    self.stepper = Stepper::implicit(trial, self.method.sequences);
                     self.control.set_error_order(self.method.sequences as f64);
                 }
             }
@@ -835,8 +873,11 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                 fresh,
                 life,
                 trial,
+                order,
             } => {
                 self.stats.implicit_steps += 1;
+                *order = free_order.unwrap_or(self.method.sequences);
+                self.control.set_error_order(*order as f64);
                 if *fresh {
                     life.accepted_fresh();
                 }
@@ -855,6 +896,15 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                     }
                 }
             }
+        }
+    }
+
+    /// The stiff method's next step takes all the sequences the tolerance allows (after a
+    /// rejection: a step that did not grow freely with fewer).
+    fn full_order(&mut self) {
+        if let Stepper::Implicit { order, .. } = &mut self.stepper {
+            *order = self.method.sequences;
+            self.control.set_error_order(*order as f64);
         }
     }
 
@@ -911,6 +961,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     ) -> Result<StepOutcome, SolverError> {
         self.stats.rejected += 1;
         self.failures += 1;
+        self.full_order();
         if attempt.size < self.min_step() || self.failures >= MAX_FAILURES {
             return Err(SolverError::HistoryStalled {
                 time: self.t,

@@ -3,7 +3,7 @@
 //! 1e-300, pre-stretches up to 10³, every magnet model at the extremes of its coupling and
 //! fibre, loading programs of the pressure and the coupling, both wrinkling modes, both
 //! discretisations), each ending with a result or a typed error within a bound on the work
-//! counted in equilibria (histories) and right-hand-side evaluations (t = 0 solves), with no
+//! counted in time steps (histories) and right-hand-side evaluations (t = 0 solves), with no
 //! NaN in any output or message. A root finder that does not converge (the "bug" class, exit
 //! status 1) is a failure too.
 
@@ -21,8 +21,9 @@ use proptest::prelude::*;
 const MAX_RHS_EVALS: usize = 5_000_000;
 
 /// The time steps a history may attempt at tolerances of 1e-8 and above (each solves up to
-/// 17 equilibria, and up to 3 per node more where the stiff method renews its model): the
-/// stiff reference scenes take under 200, the 20 branches over six decades of τ about 150.
+/// 46 equilibria, a stiff step of eight sequences under a moving load, and up to 3 per node
+/// more where the stiff method renews its model): the stiff reference scenes take under
+/// 200, the 20 branches over six decades of τ about 150.
 const MAX_ATTEMPTS: usize = 400;
 
 /// The attempts a history at tolerance `tol` may take: [`MAX_ATTEMPTS`] from 1e-8 up, and
@@ -257,23 +258,18 @@ fn creep() -> impl Strategy<Value = (Problem, HistorySpec)> {
 proptest! {
     #![proptest_config(config(32))]
 
-    /// Not yet met, so not run by default (`cargo test -- --ignored` runs it); the bound is
-    /// [`max_attempts`], with its derivation. The stiff method now renews its linear model
-    /// as often as it goes stale and retries a step rejected for a stale model at the same
-    /// size (docs/model.md §5, "How long a model serves"): the zhao2019 kind of the
-    /// regressions file (k = 1.895, τ = 2.4e-9, tolerance 2e-12, a coupling ramp through
-    /// 2.05) reaches its typed loss of tension in 1080 attempts, where it took 8098 and its
-    /// bound is 2180. A fast branch held by its accuracy now tries the stiff method
-    /// (`creep/switch.rs`), and the stiff method takes up to 8 sequences where the tolerance
-    /// allows. Still beyond the bound: the regressions file's third seed, a branch of
-    /// τ = 3.4e-5 (fraction 0.32) under a pressure ramp to the fold (k = 1.82, P from 1e-6 to
-    /// 0.77 over t ∈ [0, 1.06], relaxed wrinkling) at tolerance 5.6e-11, where the stiff
-    /// method of 6 sequences (the most whose precision is within 5.6e-11) takes 1575 steps to
-    /// t_c = 1.0315 against a bound of 1130: its order there is about 2 (docs/model.md §5,
-    /// "Stiff relaxation"). With 8 sequences whatever the tolerance it takes 246 and the
-    /// whole test passes (87 s), but the precision of a step is then 3.4e-10.
+    /// The bound is [`max_attempts`], with its derivation. Cases the regressions file keeps:
+    /// a zhao2019 coupling ramp through 2.05 (k = 1.895, τ = 2.4e-9, tolerance 2e-12),
+    /// whose stiff steps alternated rejected and accepted until the linear model was renewed
+    /// as often as it goes stale (1080 attempts, was 8098; docs/model.md §5, "How long a
+    /// model serves"); an opposing yan2023 free fibre (coupling −10, P = 0 at t = 0) whose
+    /// flat state has no minimum over the fibre shear, a typed stall rather than an
+    /// instability at t = 2e-11; and a branch of τ = 3.4e-5 under a pressure ramp to the
+    /// fold (k = 1.82, tolerance 5.6e-11), which took 1575 stiff steps of six sequences with
+    /// n_j = j against a bound of 1130 and takes 246 of eight with Bulirsch's sequence
+    /// (docs/model.md §5, "Stiff relaxation"; `creep/switch.rs` tries the stiff method where
+    /// a fast branch holds the explicit pair by its accuracy).
     #[test]
-    #[ignore]
     fn histories_return_a_result_or_a_typed_error((p, spec) in creep()) {
         let (mut attempts, bound) = (0, max_attempts(p.tolerance));
         let mut bounded = |_: f64| {

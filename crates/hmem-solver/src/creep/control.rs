@@ -4,6 +4,9 @@
 
 use hmem_physics::Material;
 
+/// The largest factor by which a step grows over the last.
+pub(super) const MAX_GROWTH: f64 = 5.0;
+
 /// The proposed size of the next step.
 pub(super) struct StepController {
     h: f64,
@@ -78,9 +81,9 @@ impl StepController {
     /// land on a stop, the proposal is kept unless the step taken was longer.
     pub fn accept(&mut self, attempt: Attempt, err: f64) {
         let fac = if err == 0.0 {
-            5.0
+            MAX_GROWTH
         } else {
-            (0.9 * err.powf(-self.exponent)).clamp(0.2, 5.0)
+            (0.9 * err.powf(-self.exponent)).clamp(0.2, MAX_GROWTH)
         };
         self.h = if attempt.hits_stop {
             self.h.max(attempt.size)

@@ -121,9 +121,10 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         let stats = RefCell::new(&mut self.stats);
         let margin = |tau: f64| -> Option<f64> {
             let mut st = stats.borrow_mut();
-            let (y, _, _, _) = method
+            let y = method
                 .single_step(stepper, t, tau, nodes, xi, stage, &mut st)
-                .ok()?;
+                .ok()?
+                .xi;
             let (_, lim) = method
                 .fold(t + tau, nodes, &y, Some(limit), Some(stage.pole_stretch))
                 .ok()?;
@@ -140,7 +141,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         let y = if tau_state > 0.0 {
             method
                 .single_step(stepper, t, tau_state, nodes, xi, stage, &mut st)?
-                .0
+                .xi
         } else {
             xi.to_vec()
         };

@@ -2,8 +2,8 @@
 //! relaxed, the explicit pair is held to steps of a few relaxation times by its stability,
 //! not its accuracy, so a history to t ≫ τ costs ~t/τ steps. The stepper then switches to
 //! the extrapolated linearly implicit Euler method (Deuflhard's LIMEX and Hairer & Wanner's
-//! SEULEX, Solving ODEs II §IV.9): from (t, ξ) the sequences of n_j = j sub-steps of
-//! h/n_j, j = 1 … K,
+//! SEULEX, Solving ODEs II §IV.9): from (t, ξ) the sequences of n_j sub-steps of h/n_j,
+//! j = 1 … K (n_j of Bulirsch's sequence, [`SUBSTEPS`]),
 //!
 //!   ξ_{i+1} = ξ_i + (I − (h/n_j) J̃)⁻¹ (h/n_j) ξ̇(t_i, ξ_i),
 //!
@@ -33,6 +33,7 @@
 
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
+use super::control::MAX_GROWTH;
 use super::{Adaptive, Stage};
 use crate::dense::{Lu, orthonormal_span};
 use crate::error::SolverError;
@@ -40,26 +41,28 @@ use crate::history::HistoryStats;
 use crate::radial::{Nodes, nodal_to_local, rate_to_nodal};
 use crate::small_strain::SHOT_PRECISION;
 
-/// The number of sequences K, and so the order of T_KK, at most. Each step costs
-/// K(K − 1)/2 + 1 equilibria, and fewer steps pay for the longer ones. A fast branch that
+/// The number of sequences K, and so the order of T_KK, at most. A fast branch that
 /// follows a moving state (a pressure ramp, a slower branch creeping to the fold) sits
 /// between the stiff and the non-stiff limit (|hλ| ≈ 2 … 40 over the sub-steps), where the
-/// error of T_KK falls off much more slowly than h^K: at K = 6 the steps shrank 3–4 times
-/// per decade of the tolerance, unchanged by a fresh linear model every step or by
-/// equilibria 100 times tighter. Equilibria per history at K = 6, 7, 8 (docs/model.md §5,
-/// "Stiff relaxation"): a branch of τ = 3.4e-5 under a ramp to the fold at tolerance
-/// 5.6e-10, 13603, –, 5680; two branches of τ = 1e-3 and 1 to the fold at 1e-9, 8391, –,
-/// 4459; 20 branches over six decades at 1e-8, 2614, 2344, 2511 (K = 10: 11614); one branch
-/// relaxed to t = 1e9, which pays for the longer steps, 645, 729, 885.
+/// error of T_KK falls off much more slowly than h^K: at K = 6 (n_j = j) the steps shrank
+/// 3–4 times per decade of the tolerance, unchanged by a fresh linear model every step or by
+/// equilibria 100 times tighter; more sequences, reaching finer sub-steps, pay there.
+/// Equilibria per history, n_j = j at K = 6 against Bulirsch's sequence at K = 8
+/// (docs/model.md §5, "Stiff relaxation"): a branch of τ = 3.4e-5 under a ramp to the fold
+/// at tolerance 5.6e-11, 36054 and 9248; two branches of τ = 1e-3 and 1 to the fold at
+/// 1e-10, 15096 and 7615; the same branch under a ramp to t = 1.94 at 5.6e-11, 15677 and
+/// 5998; 20 branches over six decades at 1e-8, 2614 and 2740; one branch relaxed to
+/// t = 1e9, which pays for the longer steps, 645 and 1051 (518 taking fewer where they let
+/// the steps grow as fast, [`free_growth`]).
 const MOST_SEQUENCES: usize = 8;
 
 /// The number of sequences below which a step is never taken: the order the method had at
-/// every tolerance before the higher ones (and its precision floor below 3e-11).
+/// every tolerance before the higher ones (and its precision floor below 8.2e-12).
 const FEWEST_SEQUENCES: usize = 6;
 
 /// The number of sequences K for the tolerance `tol`: the most, up to [`MOST_SEQUENCES`],
 /// whose precision ([`noise_gain`] times [`SHOT_PRECISION`]) is within the tolerance, so
-/// that a higher order never costs accuracy (K = 8 from 3.4e-10, 7 from 1.0e-10, else 6).
+/// that a higher order never costs accuracy (K = 8 from 1.4e-11, 7 from 1.0e-11, else 6).
 pub(super) fn sequences_for(tol: f64) -> usize {
     (FEWEST_SEQUENCES..=MOST_SEQUENCES)
         .rev()
@@ -67,18 +70,51 @@ pub(super) fn sequences_for(tol: f64) -> usize {
         .unwrap_or(FEWEST_SEQUENCES)
 }
 
-/// Aitken–Neville extrapolation of the sequences' results `t[j]` (n_j = j + 1 sub-steps) in
-/// place: afterwards `t[K−1]` is T_KK; returns T_K,K−1 as well (for the error estimate).
-fn extrapolate_sequences(t: &mut [Vec<f64>]) -> Vec<f64> {
+/// The fewest sequences a step takes where more would not let it grow faster
+/// ([`free_growth`]): T_33 of 1, 2, 3 sub-steps, four equilibria.
+const LEAST_SEQUENCES: usize = 3;
+
+/// Whether a step whose estimate for order `order` is `err` (relative to the tolerance)
+/// lets the next one grow by the controller's largest factor at that order: then the
+/// history's steps are held by that factor, not by the accuracy, and that order is enough.
+/// A branch relaxed to t = 1e9 takes its 14 stiff steps at the largest factor, each of eight
+/// sequences (45 equilibria) where three suffice.
+fn free_growth(err: f64, order: usize) -> bool {
+    0.9 * err.powf(-1.0 / order as f64) >= MAX_GROWTH
+}
+
+/// One step of the stiff method: the new ξ, its error estimate (relative to the tolerance,
+/// or to the noise floor where that is higher), the stage at the new point, the noise floor
+/// relative to the tolerance, and the fewest sequences that would have let the next step
+/// grow by the largest factor, if any ([`free_growth`]).
+pub(super) struct StiffStep {
+    pub xi: Vec<f64>,
+    pub err: f64,
+    pub stage: Stage,
+    pub floor: f64,
+    pub free_order: Option<usize>,
+}
+
+/// The sub-steps n_j of the sequences, j = 1 … K: Bulirsch's sequence, whose nodes 1/n_j
+/// spread further than the harmonic n_j = j, so that T_KK weighs the sequences' errors by
+/// far less (82, 101 and 135 for K = 6, 7, 8, against 302, 1007 and 3392) for about as
+/// many equilibria per order reached (45 at K = 8, against 29 for n_j = j at K = 8 and 16 at
+/// K = 6). With n_j = j, 8 sequences were out of reach below tolerances of 3.4e-10.
+pub(super) const SUBSTEPS: [usize; MOST_SEQUENCES] = [1, 2, 3, 4, 6, 8, 12, 16];
+
+/// Aitken–Neville extrapolation of the sequences' results `t[j]` ([`SUBSTEPS`]`[j]`
+/// sub-steps) in place: afterwards `t[j]` is T_jj, the result of the first j + 1 sequences;
+/// returns T_j,j−1 for every j (T_11 for j = 0), so that T_jj − T_j,j−1 estimates the error
+/// of every order.
+fn extrapolate_sequences(t: &mut [Vec<f64>]) -> Vec<Vec<f64>> {
     let k = t.len();
-    let mut below = t[k - 1].clone();
-    // Column by column: T_{j,c+1} = T_{j,c} + (T_{j,c} − T_{j−1,c}) / (n_j / n_{j−c} − 1).
+    let mut below = vec![t[0].clone()];
+    // Column by column: T_{j,c+1} = T_{j,c} + (T_{j,c} − T_{j−1,c}) / (n_j / n_{j−c} − 1);
+    // row c takes its last column at c, so it holds T_{c,c−1} just before.
     for c in 1..k {
-        if c == k - 1 {
-            below.clone_from(&t[k - 1]);
-        }
+        below.push(t[c].clone());
         for j in (c..k).rev() {
-            let ratio = (j + 1) as f64 / (j + 1 - c) as f64 - 1.0;
+            let ratio = SUBSTEPS[j] as f64 / SUBSTEPS[j - c] as f64 - 1.0;
             let (lo, hi) = t.split_at_mut(j);
             let prev = &lo[j - 1];
             hi[0]
@@ -91,10 +127,10 @@ fn extrapolate_sequences(t: &mut [Vec<f64>]) -> Vec<f64> {
 }
 
 /// How much T_KK of `k` sequences amplifies independent errors δ of their results:
-/// Σ_j |∂T_KK/∂T_j1| (302 for K = 6, 1007 for 7, 3392 for 8). The last sub-step of every
+/// Σ_j |∂T_KK/∂T_j1| (82 for K = 6, 101 for 7, 135 for 8). The last sub-step of every
 /// sequence lands a relaxed branch on its quasi-static ξ, which follows the stretches of
 /// that stage's equilibrium, so δ is the precision of those stretches, and the result of a
-/// step carries ~302 δ (K = 6) whatever h.
+/// step carries ~135 δ (K = 8) whatever h.
 pub(super) fn noise_gain(k: usize) -> f64 {
     let mut t: Vec<Vec<f64>> = (0..k)
         .map(|j| (0..k).map(|i| f64::from(u8::from(i == j))).collect())
@@ -515,8 +551,9 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
         xi: &[f64],
         first: &Stage,
         model: &LinearModel,
+        order: usize,
         stats: &mut HistoryStats,
-    ) -> Result<(Vec<f64>, f64, Stage, f64), SolverError> {
+    ) -> Result<StiffStep, SolverError> {
         let singular = || SolverError::NoConvergence {
             what: "the stiff creep step (I - h J singular)",
             evaluations: 0,
@@ -549,12 +586,12 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
         };
         // λ0 at the times solved so far in this step, to start each stage's Newton.
         let mut known: Vec<(f64, f64)> = vec![(0.0, first.pole_stretch)];
-        let mut results: Vec<Vec<f64>> = Vec::with_capacity(self.sequences);
-        for j in 1..=self.sequences {
-            let hj = h / j as f64;
+        let mut results: Vec<Vec<f64>> = Vec::with_capacity(order);
+        for &n in &SUBSTEPS[..order] {
+            let hj = h / n as f64;
             let factored = model.factor(hj).ok_or_else(singular)?;
             let mut y = xi.to_vec();
-            for i in 0..j {
+            for i in 0..n {
                 let rate = if i == 0 {
                     first.rate.clone()
                 } else {
@@ -581,16 +618,30 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
             results.push(y);
         }
         let below = extrapolate_sequences(&mut results);
-        let ynew = results.pop().ok_or_else(singular)?;
-        let mut err: f64 = 0.0;
-        for i in 0..xi.len() {
-            let sc = self.tol * (1.0 + xi[i].abs().max(ynew[i].abs()));
-            err = err.max(((ynew[i] - below[i]) / sc).abs());
-        }
-        let floor = self.noise_floor();
+        // The error estimate of every order j, relative to the tolerance or to the noise
+        // floor of that order where it is higher.
+        let estimate = |j: usize| {
+            let (row, under) = (&results[j - 1], &below[j - 1]);
+            let mut err: f64 = 0.0;
+            for i in 0..xi.len() {
+                let sc = self.tol * (1.0 + xi[i].abs().max(row[i].abs()));
+                err = err.max(((row[i] - under[i]) / sc).abs());
+            }
+            err / self.noise_floor(j).max(1.0)
+        };
+        let err = estimate(order);
+        let free = (LEAST_SEQUENCES..=order).find(|&j| free_growth(estimate(j), j));
+        let floor = self.noise_floor(order);
+        let ynew = results.swap_remove(order - 1);
         let hint = Some(nearest_extrapolation(&known, h));
         let st = self.stage(t + h, nodes, &ynew, hint, stats)?;
-        Ok((ynew, err / floor.max(1.0), st, floor))
+        Ok(StiffStep {
+            xi: ynew,
+            err,
+            stage: st,
+            floor,
+            free_order: free,
+        })
     }
 
     /// The precision of a step's result relative to the tolerance: [`noise_gain`] times the
@@ -599,8 +650,8 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
     /// error estimate below this level is noise (it stays as h shrinks), and a controller
     /// that took it for the error held a zhao2019 history at tolerance 2e-12 to steps of
     /// 1e-5 where its time scale is 1, so the step is judged against this floor instead.
-    fn noise_floor(&self) -> f64 {
-        noise_gain(self.sequences) * SHOT_PRECISION / self.tol
+    fn noise_floor(&self, order: usize) -> f64 {
+        noise_gain(order) * SHOT_PRECISION / self.tol
     }
 }
 
@@ -684,10 +735,19 @@ mod tests {
         let h = end / n as f64;
         for i in 0..n {
             let t = i as f64 * h;
-            let (y, _, st, _) = method
-                .extrapolation_step(t, h, &nodes, &xi, &stage, &model, &mut stats)
+            let step = method
+                .extrapolation_step(
+                    t,
+                    h,
+                    &nodes,
+                    &xi,
+                    &stage,
+                    &model,
+                    method.sequences,
+                    &mut stats,
+                )
                 .unwrap();
-            (xi, stage) = (y, st);
+            (xi, stage) = (step.xi, step.stage);
         }
         stage.pole_stretch
     }
@@ -759,8 +819,9 @@ mod tests {
     /// One extrapolation step for y' = f(t, y) (scalar) with the approximation `j` of ∂f/∂y
     /// and `k` sequences: (T_KK, T_K,K−1).
     fn step_k(k: usize, f: &dyn Fn(f64, f64) -> f64, j: f64, t: f64, y: f64, h: f64) -> (f64, f64) {
-        let mut results: Vec<Vec<f64>> = (1..=k)
-            .map(|n| {
+        let mut results: Vec<Vec<f64>> = SUBSTEPS[..k]
+            .iter()
+            .map(|&n| {
                 let hn = h / n as f64;
                 let mut v = y;
                 for i in 0..n {
@@ -770,7 +831,7 @@ mod tests {
             })
             .collect();
         let below = extrapolate_sequences(&mut results);
-        (results[k - 1][0], below[0])
+        (results[k - 1][0], below[k - 1][0])
     }
 
     /// [`step_k`] with the fewest sequences.
@@ -853,12 +914,47 @@ mod tests {
         assert!((ratio - 1e-6).abs() < 1e-9, "R(-1e12)/R(-1e6) = {ratio}");
     }
 
+    /// Every order's estimate T_jj − T_j,j−1 is the local error of an order j − 1 result,
+    /// at least O(h^j): halving the step divides it by at least about 2^j (measured 2^3,
+    /// 2^3, 2^4.9, 2^4.7 for j = 2 … 5 here); and a step may shrink its order exactly where
+    /// the controller's largest factor would hold it anyway.
+    #[test]
+    fn every_order_has_its_own_estimate() {
+        let f = |t: f64, y: f64| -y * y + t.cos();
+        let estimates = |h: f64| {
+            let mut results: Vec<Vec<f64>> = SUBSTEPS
+                .iter()
+                .map(|&n| {
+                    let hn = h / n as f64;
+                    let mut v = 1.0;
+                    for i in 0..n {
+                        v += hn * f(i as f64 * hn, v) / (1.0 + 2.0 * hn * v);
+                    }
+                    vec![v]
+                })
+                .collect();
+            let below = extrapolate_sequences(&mut results);
+            (0..SUBSTEPS.len())
+                .map(|j| (results[j][0] - below[j][0]).abs())
+                .collect::<Vec<f64>>()
+        };
+        let (coarse, fine) = (estimates(0.05), estimates(0.025));
+        for j in 2..=5 {
+            let order = (coarse[j - 1] / fine[j - 1]).log2();
+            assert!(order > j as f64 - 0.5, "order {j}: {order} ({coarse:?})");
+        }
+        for k in [3, 8] {
+            let bound = (0.9 / MAX_GROWTH).powi(k as i32);
+            assert!(free_growth(0.99 * bound, k) && !free_growth(1.01 * bound, k));
+        }
+    }
+
     /// The noise gain of T_KK is the sum of the magnitudes of the Lagrange weights at 0 of
     /// the nodes 1/n_j (the extrapolation is that polynomial's value at h = 0).
     #[test]
     fn noise_gain_is_the_sum_of_the_extrapolation_weights() {
         let k = FEWEST_SEQUENCES;
-        let x: Vec<f64> = (1..=k).map(|n| 1.0 / n as f64).collect();
+        let x: Vec<f64> = SUBSTEPS[..k].iter().map(|&n| 1.0 / n as f64).collect();
         let sum: f64 = (0..k)
             .map(|a| {
                 (0..k)
@@ -873,7 +969,8 @@ mod tests {
             "{} vs {sum}",
             noise_gain(k)
         );
-        assert!((sum - 301.933_333_333).abs() < 1e-6, "{sum}");
+        // 8611/105 for n_j = 1, 2, 3, 4, 6, 8 (exact rational arithmetic).
+        assert!((sum - 8611.0 / 105.0).abs() < 1e-9, "{sum}");
     }
 
     /// The order follows the tolerance: the most sequences whose precision is within it.
@@ -881,10 +978,10 @@ mod tests {
     fn the_number_of_sequences_keeps_the_step_within_the_tolerance() {
         for (tol, k) in [
             (1e-6, 8),
-            (3.4e-10, 8),
-            (3.3e-10, 7),
-            (1.01e-10, 7),
-            (1e-10, 6),
+            (1.36e-11, 8),
+            (1.35e-11, 7),
+            (1.01e-11, 7),
+            (1e-11, 6),
         ] {
             assert_eq!(sequences_for(tol), k, "tolerance {tol}");
         }
