@@ -131,10 +131,14 @@ const MAX_FAILURES: usize = 60;
 const MODEL_STEPS: usize = 20;
 
 /// The drift of the pole stretch (relative to λ0 − k) after which the stiff method renews
-/// its linear model before the next step: a creeping membrane's response changes with it
-/// (two branches of τ = 1e-3 and 1 creeping to the fold at P = 0.9: 4494 equilibria at 2 %,
-/// 5267 without; a relaxed membrane does not drift).
-const MODEL_DRIFT: f64 = 0.02;
+/// its linear model before the next step: a creeping membrane's response changes with it (a
+/// relaxed one does not drift). With six sequences of n_j = j, two branches of τ = 1e-3 and
+/// 1 creeping to the fold at P = 0.9 took 4494 equilibria at 2 % and 5267 without. With
+/// Bulirsch's eight (`stiff`), equilibria at 2 %, 10 % and without: 20 branches over six
+/// decades 2617, 2226, 2253; a branch of τ = 3.4e-5 under a ramp 5684, 5321, 6156; the two
+/// branches at tolerances 1e-8, 1e-9, 1e-10: 3771, 4888, 7615 at 2 %, 3834, 4985, 8105 at
+/// 10 %, 3767, 4969, 7950 without; the same ramp to the fold 9248, 9458, 9291.
+const MODEL_DRIFT: f64 = 0.1;
 
 impl<'a, M: MagnetTerm> Adaptive<'a, M> {
     pub(crate) fn new(problem: HistoryProblem<'a, M>, tol: f64, grid: &'a [f64]) -> Self {
