@@ -252,9 +252,8 @@ fn stiff_histories_relax_to_the_spring_alone_at_a_bounded_cost() {
     for (material, end, max_equilibria) in [
         (branches(&[1e-9], 0.5), 10.0, 1000),
         (branches(&[1.0], 0.5), 1e9, 1000),
-        // 20 branches over six decades: 2714 equilibria measured after the merge with the
-        // tension-field and collocation work (its branch measured below 2500; not yet
-        // explained; the branch measured 0.7 s for this scene against 12.7 s explicit).
+        // 20 branches over six decades: 2226 equilibria measured (2714 with six sequences of
+        // n_j = j and a model renewed after a drift of 2 %).
         (branches(&spread, 0.025), 1e6, 3000),
     ] {
         let tol = 1e-8;
