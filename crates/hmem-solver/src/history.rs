@@ -108,7 +108,8 @@ pub struct HistoryStats {
     pub rejected: usize,
     pub equilibria: usize,
     pub radial_nodes: usize,
-    /// Accepted steps of the stiff method (ROS34PW2), 0 for a scene that never tests stiff.
+    /// Accepted steps of the stiff method (extrapolated linearly implicit Euler), 0 for a
+    /// scene that never tests stiff.
     pub implicit_steps: usize,
     /// Linear models (approximate Jacobians) the stiff method computed.
     pub linear_models: usize,
