@@ -449,10 +449,9 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         }
     }
 
-    /// One Dormand–Prince step of size `h` from (t, ξ): the new ξ, its error estimate, the
-    /// stage at the new point and |hλ| of the dominant eigenvalue, estimated from the last
-    /// two stages (which share the time t + h) as h‖k7 − k6‖/‖y7 − y6‖ (Hairer's stiffness
-    /// test; see `stiff`).
+    /// One Dormand–Prince step of size `h` from (t, ξ) ([`Taken`]), with |hλ| of the
+    /// dominant eigenvalue estimated from the last two stages (which share the time t + h)
+    /// as h‖k7 − k6‖/‖y7 − y6‖ (Hairer's stiffness test; see `switch`).
     fn dormand_prince_step(
         &self,
         t: f64,
@@ -461,7 +460,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         xi: &[f64],
         first: &Stage,
         stats: &mut HistoryStats,
-    ) -> Result<(Vec<f64>, f64, Stage, f64), SolverError> {
+    ) -> Result<Taken, SolverError> {
         let n = xi.len();
         let mut k: Vec<Vec<f64>> = Vec::with_capacity(7);
         k.push(first.rate.clone());
@@ -512,7 +511,13 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         } else {
             0.0
         };
-        Ok((ynew, err, st, h_lambda))
+        Ok(Taken {
+            xi: ynew,
+            err,
+            stage: st,
+            h_lambda,
+            free_order: None,
+        })
     }
 
     /// One step of size `h` from (t, ξ) by the integrator `stepper` is at ([`Taken`]).
@@ -528,38 +533,23 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stats: &mut HistoryStats,
     ) -> Result<Taken, SolverError> {
         match stepper {
-            Stepper::Explicit(_) => {
-                let (xi, err, stage, h_lambda) =
-                    self.dormand_prince_step(t, h, nodes, xi, first, stats)?;
-                Ok(Taken {
-                    xi,
-                    err,
-                    stage,
-                    h_lambda,
-                    free_order: None,
-                })
-            }
+            Stepper::Explicit(_) => self.dormand_prince_step(t, h, nodes, xi, first, stats),
             Stepper::Implicit { model, order, .. } => {
                 let model = model.as_ref().ok_or(SolverError::NoConvergence {
                     what: "the stiff creep step (no linear model)",
                     evaluations: 0,
                 })?;
-                let s = self.extrapolation_step(t, h, nodes, xi, first, model, *order, stats)?;
-                Ok(Taken {
-                    xi: s.xi,
-                    err: s.err,
-                    stage: s.stage,
-                    h_lambda: s.floor,
-                    free_order: s.free_order,
-                })
+                self.extrapolation_step(t, h, nodes, xi, first, model, *order, stats)
             }
         }
     }
 }
 
 /// One step by either integrator ([`Adaptive::single_step`]): the new ξ, its error
-/// estimate, the stage at the new point, |hλ| (explicit) or the noise floor (stiff), and the
-/// fewest sequences that would let the next stiff step grow freely.
+/// estimate (relative to the tolerance, or for a stiff step to the noise floor where that
+/// is higher), the stage at the new point, |hλ| (explicit) or the noise floor relative to
+/// the tolerance (stiff), and for a stiff step the fewest sequences that would have let the
+/// next one grow by the largest factor (`stiff::free_growth`).
 struct Taken {
     xi: Vec<f64>,
     err: f64,

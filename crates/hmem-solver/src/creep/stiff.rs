@@ -34,7 +34,7 @@
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
 use super::control::MAX_GROWTH;
-use super::{Adaptive, Stage};
+use super::{Adaptive, Stage, Taken};
 use crate::dense::{Lu, orthonormal_span};
 use crate::error::SolverError;
 use crate::history::HistoryStats;
@@ -81,18 +81,6 @@ const LEAST_SEQUENCES: usize = 3;
 /// sequences (45 equilibria) where three suffice.
 fn free_growth(err: f64, order: usize) -> bool {
     0.9 * err.powf(-1.0 / order as f64) >= MAX_GROWTH
-}
-
-/// One step of the stiff method: the new ξ, its error estimate (relative to the tolerance,
-/// or to the noise floor where that is higher), the stage at the new point, the noise floor
-/// relative to the tolerance, and the fewest sequences that would have let the next step
-/// grow by the largest factor, if any ([`free_growth`]).
-pub(super) struct StiffStep {
-    pub xi: Vec<f64>,
-    pub err: f64,
-    pub stage: Stage,
-    pub floor: f64,
-    pub free_order: Option<usize>,
 }
 
 /// The sub-steps n_j of the sequences, j = 1 … K: Bulirsch's sequence, whose nodes 1/n_j
@@ -553,7 +541,7 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
         model: &LinearModel,
         order: usize,
         stats: &mut HistoryStats,
-    ) -> Result<StiffStep, SolverError> {
+    ) -> Result<Taken, SolverError> {
         let singular = || SolverError::NoConvergence {
             what: "the stiff creep step (I - h J singular)",
             evaluations: 0,
@@ -629,17 +617,16 @@ impl<M: MagnetTerm> Adaptive<'_, M> {
             }
             err / self.noise_floor(j).max(1.0)
         };
-        let err = estimate(order);
-        let free = (LEAST_SEQUENCES..=order).find(|&j| free_growth(estimate(j), j));
-        let floor = self.noise_floor(order);
+        let estimates: Vec<f64> = (1..=order).map(estimate).collect();
+        let free = (LEAST_SEQUENCES..=order).find(|&j| free_growth(estimates[j - 1], j));
         let ynew = results.swap_remove(order - 1);
         let hint = Some(nearest_extrapolation(&known, h));
         let st = self.stage(t + h, nodes, &ynew, hint, stats)?;
-        Ok(StiffStep {
+        Ok(Taken {
             xi: ynew,
-            err,
+            err: estimates[order - 1],
             stage: st,
-            floor,
+            h_lambda: self.noise_floor(order),
             free_order: free,
         })
     }
