@@ -5,9 +5,9 @@
 
 mod common;
 
-use common::{hyper, viscous, with_magnet};
+use common::{constant_pressure, hyper, viscous, with_magnet};
 use hmem_physics::{Fibre, MagnetModel};
-use hmem_solver::{ErrorKind, HistorySpec, Method, Problem, Program, history, solve};
+use hmem_solver::{ErrorKind, HistorySpec, Problem, history, solve};
 
 fn fibre(mut p: Problem, f: Fibre) -> Problem {
     if let Some(m) = p.magnet.as_mut() {
@@ -22,13 +22,7 @@ fn creep(p: Problem, end: f64) -> (Problem, HistorySpec) {
         hmem_solver::Control::Pressure(x) => x,
         hmem_solver::Control::PoleStretch(_) => unreachable!("the tests give a pressure"),
     };
-    let spec = HistorySpec {
-        end,
-        outputs: vec![end],
-        pressure: Program::constant(pressure),
-        coupling: None,
-        method: Method::Adaptive,
-    };
+    let spec = constant_pressure(pressure, end);
     (
         Problem {
             material: viscous(),

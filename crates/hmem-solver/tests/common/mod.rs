@@ -36,12 +36,16 @@ pub fn creep(p: f64, end: f64, tol: f64) -> (Problem, HistorySpec) {
     let mut problem = hyper(1.0, p, tol);
     problem.material = viscous();
     problem.output_points = 41;
-    let spec = HistorySpec {
+    (problem, constant_pressure(p, end))
+}
+
+/// A history under constant pressure `p` to `end`, its output at the end.
+pub fn constant_pressure(p: f64, end: f64) -> HistorySpec {
+    HistorySpec {
         end,
         outputs: vec![end],
         pressure: Program::constant(p),
         coupling: None,
         method: Method::Adaptive,
-    };
-    (problem, spec)
+    }
 }
