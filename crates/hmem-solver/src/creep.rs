@@ -835,6 +835,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         }
         self.after_accepted(h_lambda, free_order);
         Ok(if attempt.hits_stop {
+            self.watch.passed_stop();
             StepOutcome::ReachedStop
         } else {
             StepOutcome::Accepted
