@@ -85,8 +85,9 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     /// What the collocated stages keep from one to the next (factorised Jacobian, recent
     /// solutions), and their work.
     chord: RefCell<(Option<Chord>, ChordStats)>,
-    /// The last collocated fold, where the next fold's extended system starts.
-    fold_state: RefCell<Option<FoldState>>,
+    /// The last two collocated folds (time, fold), newest last: the next fold's extended
+    /// system starts from their linear extrapolation in time, else from the newest.
+    folds: RefCell<Vec<(f64, FoldState)>>,
     /// The stiff method's number of sequences, and so its order (`stiff::sequences_for`).
     sequences: usize,
 }
@@ -115,6 +116,10 @@ pub(crate) enum Integrator {
 
 /// The order of the explicit pair's local error estimate (Dormand–Prince 5(4)).
 const EXPLICIT_ERROR_ORDER: f64 = 5.0;
+
+/// How far (in units of the last two folds' time apart) a fold is extrapolated to start the
+/// next: beyond, the newest fold is the start.
+const MAX_FOLD_EXTRAPOLATION: f64 = 3.0;
 
 /// Tolerance of the equilibria inside the time stepper relative to the history's own.
 const EQUILIBRIUM_TOL: f64 = 0.1;
@@ -153,7 +158,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             rhs_evals: Cell::default(),
             solver: Discretisation::Shooting,
             chord: RefCell::new((None, ChordStats::default())),
-            fold_state: RefCell::new(None),
+            folds: RefCell::new(Vec::new()),
             sequences: stiff::sequences_for(tol),
         }
     }
@@ -193,12 +198,35 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         eq
     }
 
+    /// The pole stretch and the stretches at `radii` of the stage equilibrium at (t, p) by
+    /// collocation (what a stage needs of [`Self::collocated`]).
+    fn collocated_stage(
+        &self,
+        s: &Shooting<'_, M, NodalField<'_>>,
+        t: f64,
+        p: f64,
+        radii: &[f64],
+    ) -> Option<(f64, Vec<Stretch>)> {
+        if self.solver != Discretisation::Collocation {
+            return None;
+        }
+        let c = Collocation::new(s.meridian.clone(), s.tol);
+        let mut kept = self.chord.borrow_mut();
+        let (chord, stats) = &mut *kept;
+        let found = c.stage_stretches(p, t, chord, stats, radii);
+        if found.is_none() {
+            stats.shot += 1;
+        }
+        found
+    }
+
     /// The limit point of the branch under the current ξ by collocation: the extended
     /// system from the last fold, else its scan from the stable pole stretch `stable`;
     /// `None` if collocation does not apply or converge (the caller then shoots).
     fn collocated_fold(
         &self,
         s: &Shooting<'_, M, NodalField<'_>>,
+        t: f64,
         stable: Option<f64>,
         grid: Option<&[f64]>,
     ) -> Option<(LimitPoint, Option<Equilibrium>)> {
@@ -206,9 +234,22 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             return None;
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
-        let kept = self.fold_state.borrow().clone();
         let count = |f: fn(&mut ChordStats)| f(&mut self.chord.borrow_mut().1);
-        let near = kept.and_then(|f| c.limit_point_near(&f));
+        let near = {
+            let folds = self.folds.borrow();
+            let predicted = match folds.as_slice() {
+                [(t1, older), (t2, newer)] => {
+                    let w = (t - t2) / (t2 - t1);
+                    (w.abs() <= MAX_FOLD_EXTRAPOLATION)
+                        .then(|| newer.extrapolated(older, w))
+                        .flatten()
+                }
+                _ => None,
+            };
+            predicted
+                .and_then(|f| c.limit_point_near(&f))
+                .or_else(|| folds.last().and_then(|(_, f)| c.limit_point_near(f)))
+        };
         let was_near = near.is_some();
         let found = match near {
             Some(n) => {
@@ -228,7 +269,12 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             Some(g) => Some(c.fold_equilibrium(&fold, g)?),
             None => None,
         };
-        *self.fold_state.borrow_mut() = Some(fold);
+        let mut folds = self.folds.borrow_mut();
+        folds.retain(|(s, _)| *s != t);
+        folds.push((t, fold));
+        if folds.len() > 2 {
+            folds.remove(0);
+        }
         Some((limit, eq))
     }
 
@@ -319,12 +365,12 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stats.equilibria += 1;
         self.with_shooting(t, nodes, xi, |m, _, s| {
             let p = self.problem.pressure(t);
-            let eq = match self.collocated(s, t, p, &nodes.radius) {
-                Some(eq) => eq,
+            let (l0, stretch) = match self.collocated_stage(s, t, p, &nodes.radius) {
+                Some(found) => found,
                 None => {
                     // Past the fold there is no stable state: the fold of this ξ by the
                     // extended system says so at once, where shooting would bracket.
-                    if let Some((limit, _)) = self.collocated_fold(s, hint, None)
+                    if let Some((limit, _)) = self.collocated_fold(s, t, hint, None)
                         && p > limit.pressure * (1.0 + s.tol)
                     {
                         return Err(SolverError::AboveLimitPressure {
@@ -332,32 +378,33 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                             limit_pressure: limit.pressure,
                         });
                     }
-                    s.equilibrium_at(p, None, hint, &nodes.radius)?
+                    let eq = s.equilibrium_at(p, None, hint, &nodes.radius)?;
+                    let f = &eq.fields;
+                    if f.radius.len() != nodes.len() {
+                        return Err(SolverError::HistoryStalled {
+                            time: t,
+                            reason: "the membrane left the tensile domain at some radius (a \
+                                     compressed or non-convex point: an opposing zhao2019 or \
+                                     yan2023 field stronger than the tension); membrane theory \
+                                     has no equilibrium there"
+                                .into(),
+                        });
+                    }
+                    let stretch = (0..nodes.len())
+                        .map(|j| Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]))
+                        .collect();
+                    (eq.pole_stretch, stretch)
                 }
             };
-            let l0 = eq.pole_stretch;
-            let f = &eq.fields;
-            if f.radius.len() != nodes.len() {
-                return Err(SolverError::HistoryStalled {
-                    time: t,
-                    reason: "the membrane left the tensile domain at some radius (a compressed or \
-                             non-convex point: an opposing zhao2019 or yan2023 field stronger \
-                             than the tension); membrane theory has no equilibrium there"
-                        .into(),
-                });
-            }
             let w = self.problem.width();
             let per_branch = Membrane::<M>::per_branch();
             let mut rate = vec![0.0; xi.len()];
             let mut local = vec![0.0; w];
-            let mut stretch = Vec::with_capacity(nodes.len());
-            for j in 0..nodes.len() {
-                let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
+            for (j, st) in stretch.iter().enumerate() {
                 let (r, out) = (nodes.radius[j], &mut rate[j * w..(j + 1) * w]);
                 nodal_to_local(&xi[j * w..(j + 1) * w], r, per_branch, &mut local);
-                m.internal_rate(&st, &local, out);
+                m.internal_rate(st, &local, out);
                 rate_to_nodal(out, r, per_branch);
-                stretch.push(st);
             }
             Ok(Stage {
                 pole_stretch: l0,
@@ -382,7 +429,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                 Some(eq) => eq,
                 None => s.state(l0, p, self.grid)?,
             };
-            let limit = match self.collocated_fold(s, Some(l0), None) {
+            let limit = match self.collocated_fold(s, t, Some(l0), None) {
                 Some((limit, _)) => limit,
                 None => s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?,
             };
@@ -411,7 +458,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stable: Option<f64>,
     ) -> Result<(Equilibrium, LimitPoint), SolverError> {
         self.with_shooting(t, nodes, xi, |_, _, s| {
-            if let Some((limit, Some(eq))) = self.collocated_fold(s, stable, Some(self.grid)) {
+            if let Some((limit, Some(eq))) = self.collocated_fold(s, t, stable, Some(self.grid)) {
                 return Ok((eq, limit));
             }
             let limit = s.limit_point_tracked(near, stable, &self.fold_jacobian)?;

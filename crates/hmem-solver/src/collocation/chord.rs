@@ -100,6 +100,60 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         stats: &mut ChordStats,
         grid: &[f64],
     ) -> Option<Equilibrium> {
+        let sol = self.stage_solution(p, t, chord, stats)?;
+        self.state(&sol, p, grid)
+    }
+
+    /// What a stage of a history needs of [`Self::stage_equilibrium`]: the pole stretch and
+    /// the stretches at `radii`, without heights, volume or fields. At a radius that is a
+    /// collocation node (the creep nodes are the nodes of the same or a nested degree) the
+    /// node's own inversion serves; elsewhere (a, b) are interpolated and inverted from the
+    /// nearest node's linearised λ1.
+    pub(crate) fn stage_stretches(
+        &self,
+        p: f64,
+        t: f64,
+        chord: &mut Option<Chord>,
+        stats: &mut ChordStats,
+        radii: &[f64],
+    ) -> Option<(f64, Vec<Stretch>)> {
+        let sol = self.stage_solution(p, t, chord, stats)?;
+        let basis = &sol.basis;
+        let m = basis.len();
+        let mut both = Vec::new();
+        let mut xi = vec![1.0; self.meridian.field.len()];
+        let mut stretch = Vec::with_capacity(radii.len());
+        for &radius in radii {
+            let s = radius * radius;
+            let nearest = (0..m)
+                .min_by(|&i, &j| (basis.s[i] - s).abs().total_cmp(&(basis.s[j] - s).abs()))?;
+            let node = &sol.points[nearest];
+            if basis.radius[nearest] == radius {
+                stretch.push(node.local.stretch());
+                continue;
+            }
+            if both.is_empty() {
+                both = (0..m).flat_map(|j| [sol.u[j], sol.u[m + j]]).collect();
+            }
+            let mut v = [0.0; 2];
+            basis.nodes.interpolate(&both, 2, radius, &mut v);
+            self.meridian.field.at(radius, &mut xi);
+            let bb = -0.5 * p * radius * v[0] * v[0];
+            let guess = node.guess(v[0], v[1], p);
+            let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, guess)?;
+            stretch.push(loc.stretch());
+        }
+        Some((sol.u[0], stretch))
+    }
+
+    /// The converged solution of [`Self::stage_equilibrium`].
+    fn stage_solution(
+        &self,
+        p: f64,
+        t: f64,
+        chord: &mut Option<Chord>,
+        stats: &mut ChordStats,
+    ) -> Option<Solution> {
         if !(p > 0.0 && p.is_finite() && self.applies()) {
             return None;
         }
@@ -110,7 +164,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
                 if let Some(sol) = self.chord_newton(ch, u.clone(), p, stats) {
                     stats.stages += 1;
                     ch.keep(t, sol.u.clone());
-                    return self.state(&sol, p, grid);
+                    return Some(sol);
                 }
             }
             // Close to a fold the chord may not contract: Newton from the prediction (a
@@ -124,7 +178,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             {
                 ch.lu = Lu::new(self.jacobian(&sol.basis, &sol.points), 2 * sol.basis.len())?;
                 ch.keep(t, sol.u.clone());
-                return self.state(&sol, p, grid);
+                return Some(sol);
             }
         }
         stats.fresh += 1;
@@ -144,7 +198,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         kept.recent.retain(|r| r.1.len() == sol.u.len());
         kept.keep(t, sol.u.clone());
         *chord = Some(kept);
-        self.state(&sol, p, grid)
+        Some(sol)
     }
 
     /// The chord iteration u ← u − J̃⁻¹ F(u) from `u` with the kept factors J̃ (factorised

@@ -34,6 +34,24 @@ pub struct FoldState {
     tangent: Vec<f64>,
 }
 
+impl FoldState {
+    /// The fold extrapolated linearly from `older` through this one, by `w` times their
+    /// difference beyond this one (a creep history's fold moves smoothly with t); `None`
+    /// across a change of degree.
+    pub fn extrapolated(&self, older: &FoldState, w: f64) -> Option<FoldState> {
+        if self.degree != older.degree {
+            return None;
+        }
+        let u = self.u.iter().zip(&older.u).map(|(a, b)| a + w * (a - b));
+        Some(FoldState {
+            degree: self.degree,
+            u: u.collect(),
+            p: self.p + w * (self.p - older.p),
+            tangent: self.tangent.clone(),
+        })
+    }
+}
+
 /// The max norm.
 fn norm(r: &[f64]) -> f64 {
     r.iter().fold(0.0_f64, |n, x| n.max(x.abs()))
