@@ -85,8 +85,8 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     /// What the collocated stages keep from one to the next (factorised Jacobian, recent
     /// solutions), and their work.
     chord: RefCell<(Option<Chord>, ChordStats)>,
-    /// The last two collocated folds (time, fold), newest last: the next fold's extended
-    /// system starts from their linear extrapolation in time, else from the newest.
+    /// The last collocated folds (time, fold), newest last: the next fold's extended system
+    /// starts from their extrapolation in time, else from the newest.
     folds: RefCell<Vec<(f64, FoldState)>>,
     /// The stiff method's number of sequences, and so its order (`stiff::sequences_for`).
     sequences: usize,
@@ -117,8 +117,11 @@ pub(crate) enum Integrator {
 /// The order of the explicit pair's local error estimate (Dormand–Prince 5(4)).
 const EXPLICIT_ERROR_ORDER: f64 = 5.0;
 
-/// How far (in units of the last two folds' time apart) a fold is extrapolated to start the
-/// next: beyond, the newest fold is the start.
+/// The folds kept to predict the next one from (a line in t; a quadratic through three was
+/// measured no better, and worse where it overshot), and how far beyond the
+/// newest (in units of their span) the prediction is trusted: beyond, the newest fold is the
+/// start.
+const KEPT_FOLDS: usize = 2;
 const MAX_FOLD_EXTRAPOLATION: f64 = 3.0;
 
 /// Tolerance of the equilibria inside the time stepper relative to the history's own.
@@ -237,15 +240,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         let count = |f: fn(&mut ChordStats)| f(&mut self.chord.borrow_mut().1);
         let near = {
             let folds = self.folds.borrow();
-            let predicted = match folds.as_slice() {
-                [(t1, older), (t2, newer)] => {
-                    let w = (t - t2) / (t2 - t1);
-                    (w.abs() <= MAX_FOLD_EXTRAPOLATION)
-                        .then(|| newer.extrapolated(older, w))
-                        .flatten()
-                }
-                _ => None,
-            };
+            let predicted = FoldState::predicted(&folds, t, MAX_FOLD_EXTRAPOLATION);
             predicted
                 .and_then(|f| c.limit_point_near(&f))
                 .or_else(|| folds.last().and_then(|(_, f)| c.limit_point_near(f)))
@@ -272,7 +267,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         let mut folds = self.folds.borrow_mut();
         folds.retain(|(s, _)| *s != t);
         folds.push((t, fold));
-        if folds.len() > 2 {
+        if folds.len() > KEPT_FOLDS {
             folds.remove(0);
         }
         Some((limit, eq))

@@ -35,19 +35,40 @@ pub struct FoldState {
 }
 
 impl FoldState {
-    /// The fold extrapolated linearly from `older` through this one, by `w` times their
-    /// difference beyond this one (a creep history's fold moves smoothly with t); `None`
-    /// across a change of degree.
-    pub fn extrapolated(&self, older: &FoldState, w: f64) -> Option<FoldState> {
-        if self.degree != older.degree {
+    /// The fold at time `t` predicted from `kept` (time, fold) by the polynomial in t
+    /// through them (a creep history's fold moves smoothly with t), `None` across a change
+    /// of degree, with fewer than two folds, or when `t` lies more than `reach` of their
+    /// span beyond the newest.
+    pub fn predicted(kept: &[(f64, FoldState)], t: f64, reach: f64) -> Option<FoldState> {
+        let (newest_t, newest) = kept.last()?;
+        let span = kept
+            .iter()
+            .map(|k| (k.0 - newest_t).abs())
+            .fold(0.0, f64::max);
+        let same = kept.iter().all(|k| k.1.degree == newest.degree);
+        if kept.len() < 2 || !same || !(span > 0.0) || (t - newest_t).abs() > reach * span {
             return None;
         }
-        let u = self.u.iter().zip(&older.u).map(|(a, b)| a + w * (a - b));
-        Some(FoldState {
-            degree: self.degree,
-            u: u.collect(),
-            p: self.p + w * (self.p - older.p),
-            tangent: self.tangent.clone(),
+        let weight = |i: usize| -> f64 {
+            let ti = kept[i].0;
+            kept.iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, (tj, _))| (t - tj) / (ti - tj))
+                .product()
+        };
+        let mut u = vec![0.0; newest.u.len()];
+        let mut p = 0.0;
+        for (i, (_, f)) in kept.iter().enumerate() {
+            let l = weight(i);
+            u.iter_mut().zip(&f.u).for_each(|(o, x)| *o += l * x);
+            p += l * f.p;
+        }
+        (p.is_finite() && u.iter().all(|x| x.is_finite())).then(|| FoldState {
+            degree: newest.degree,
+            u,
+            p,
+            tangent: newest.tangent.clone(),
         })
     }
 }

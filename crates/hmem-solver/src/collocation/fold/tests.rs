@@ -235,3 +235,24 @@ fn displacement_control_agrees_with_shooting() {
         );
     }
 }
+
+/// A fold moving on a line in t is predicted exactly from two of its states; none is
+/// predicted across a change of degree or beyond the reach.
+#[test]
+fn a_fold_moving_linearly_is_predicted_from_two() {
+    let at = |t: f64, degree: usize| FoldState {
+        degree,
+        u: vec![1.0 + 0.5 * t, 2.0 - t],
+        p: 1.8 - 0.1 * t,
+        tangent: vec![1.0, 0.0],
+    };
+    let kept = [(1.0, at(1.0, 6)), (2.0, at(2.0, 6))];
+    let f = FoldState::predicted(&kept, 3.5, 3.0).unwrap();
+    let exact = at(3.5, 6);
+    assert!((f.p - exact.p).abs() < 1e-15);
+    assert!(f.u.iter().zip(&exact.u).all(|(a, b)| (a - b).abs() < 1e-15));
+    assert!(FoldState::predicted(&kept, 5.5, 3.0).is_none());
+    assert!(FoldState::predicted(&kept[1..], 2.5, 3.0).is_none());
+    let mixed = [(1.0, at(1.0, 8)), (2.0, at(2.0, 6))];
+    assert!(FoldState::predicted(&mixed, 2.5, 3.0).is_none());
+}
