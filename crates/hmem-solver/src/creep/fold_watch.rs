@@ -145,6 +145,11 @@ impl FoldWatch {
     }
 }
 
+/// How far before the fitted t_c (in units of its tolerance) the fold state is solved: the
+/// state moves by O(δ) there, its volume on creep P = 1.0 by 1.7 times the tolerance over
+/// one tolerance of t_c.
+const STATE_LEAD: f64 = 0.1;
+
 /// How far (relative) the limit pressure at a located t_c may stand above the load: at a
 /// fold they meet to within the tolerance of t_c times their rate of change, far below this.
 const FOLD_GAP: f64 = 1e-3;
@@ -220,8 +225,8 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
 
 impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     /// t_c as the fit of t(σ) through the falling margins, checked by the fold state a step
-    /// before it: one more margin, which must be positive and move the fit by less than
-    /// `xtol`. `None` where the fit does not apply (fewer than two margins, a t_c outside
+    /// before it (a tenth of `xtol` before): one more margin, which must be positive and
+    /// move the fit by less than `xtol`. `None` where the fit does not apply (fewer than two margins, a t_c outside
     /// (t, t + span]) or the check fails: Brent's method on single steps then locates t_c.
     fn fitted(&mut self, span: f64, xtol: f64) -> Result<Option<Box<Instability>>, SolverError> {
         let (method, t) = (self.method, self.t);
@@ -232,7 +237,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
         else {
             return Ok(None);
         };
-        let tau = tc - t - xtol;
+        let tau = tc - t - STATE_LEAD * xtol;
         if tau <= 0.0 {
             // Within the tolerance already: the fold state is this state's.
             let (state, _) = method.fold(
