@@ -362,7 +362,7 @@ fn solver_name(scene: &Scene) -> &'static str {
         .solver
         .as_deref()
         .and_then(Discretisation::from_name)
-        .unwrap_or_else(|| crate::validate::default_solver(scene.time.is_some()))
+        .unwrap_or_else(crate::validate::default_solver)
         .name()
 }
 

@@ -71,7 +71,7 @@ impl Scene {
         rules::output_points(self.output_points).map_err(|e| at_path(e, None))?;
         let material = material(self.material.as_ref())?;
         let wrinkling = wrinkling(self.wrinkling.as_deref())?;
-        let solver = solver(self.solver.as_deref(), has_time)?;
+        let solver = solver(self.solver.as_deref())?;
         let (magnet, coupling) = match &self.magnet {
             Some(spec) => {
                 let (magnet, coupling) = magnet(spec, self.material.as_ref(), has_time)?;
@@ -333,20 +333,16 @@ fn wrinkling(name: Option<&str>) -> Result<Wrinkling, IoError> {
     })
 }
 
-/// The discretisation of a scene without the `solver` key: the faster one for it
-/// (docs/scene.md, `solver`), collocation for a scene at t = 0, shooting for a history.
-pub(crate) fn default_solver(has_time: bool) -> Discretisation {
-    if has_time {
-        Discretisation::Shooting
-    } else {
-        Discretisation::Collocation
-    }
+/// The discretisation of a scene without the `solver` key: the faster one (docs/scene.md,
+/// `solver`), collocation, at t = 0 and in a history alike.
+pub(crate) fn default_solver() -> Discretisation {
+    Discretisation::Collocation
 }
 
 /// The discretisation of `solver` (by default [`default_solver`]).
-fn solver(name: Option<&str>, has_time: bool) -> Result<Discretisation, IoError> {
+fn solver(name: Option<&str>) -> Result<Discretisation, IoError> {
     let Some(name) = name else {
-        return Ok(default_solver(has_time));
+        return Ok(default_solver());
     };
     Discretisation::from_name(name).ok_or_else(|| {
         let names: Vec<String> = Discretisation::NAMES

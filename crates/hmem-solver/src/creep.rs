@@ -90,6 +90,9 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     folds: RefCell<Vec<(f64, FoldState)>>,
     /// The stiff method's number of sequences, and so its order (`stiff::sequences_for`).
     sequences: usize,
+    /// Whether the stiff method is stepping: its stages, observations and folds then shoot
+    /// whatever `solver` says (docs/model.md §5, "Histories on collocation").
+    stiff: Cell<bool>,
 }
 
 /// One stage: the equilibrium under given ξ, its stretches and its creep rate at the nodes.
@@ -163,7 +166,14 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             chord: RefCell::new((None, ChordStats::default())),
             folds: RefCell::new(Vec::new()),
             sequences: stiff::sequences_for(tol),
+            stiff: Cell::new(false),
         }
+    }
+
+    /// Whether the equilibria and folds are collocated now: with `solver` collocation, while
+    /// the explicit pair steps.
+    fn collocates(&self) -> bool {
+        self.solver == Discretisation::Collocation && !self.stiff.get()
     }
 
     /// The same method with its equilibria and folds discretised by `solver`.
@@ -188,7 +198,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         p: f64,
         grid: &[f64],
     ) -> Option<Equilibrium> {
-        if self.solver != Discretisation::Collocation {
+        if !self.collocates() {
             return None;
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
@@ -210,7 +220,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         p: f64,
         radii: &[f64],
     ) -> Option<(f64, Vec<Stretch>)> {
-        if self.solver != Discretisation::Collocation {
+        if !self.collocates() {
             return None;
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
@@ -233,7 +243,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stable: Option<f64>,
         grid: Option<&[f64]>,
     ) -> Option<(LimitPoint, Option<Equilibrium>)> {
-        if self.solver != Discretisation::Collocation {
+        if !self.collocates() {
             return None;
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
@@ -703,6 +713,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             StepController::new(method.problem.material, method.tol, method.problem.spec.end);
         let stepper = if method.integrator == Integrator::Implicit {
             control.set_error_order(method.sequences as f64);
+            method.stiff.set(true);
             Stepper::implicit(None, method.sequences)
         } else {
             Stepper::Explicit(switch::StiffnessTest::default())
@@ -901,6 +912,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                 };
                 if automatic && far {
                     self.stepper = Stepper::implicit(trial, self.method.sequences);
+                    self.method.stiff.set(true);
                     self.control.set_error_order(self.method.sequences as f64);
                 }
             }
@@ -929,6 +941,7 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                     Some(switch::Outcome::Won) => *trial = None,
                     Some(switch::Outcome::Lost(test)) => {
                         self.stepper = Stepper::Explicit(test);
+                        self.method.stiff.set(false);
                         self.control.set_error_order(EXPLICIT_ERROR_ORDER);
                     }
                 }
