@@ -54,3 +54,40 @@ fn stages_are_chord_iterations_and_folds_follow_the_last() {
     assert!(h.instability.is_some());
     assert_eq!(s.folds_shot, 0, "{s:?}");
 }
+
+/// The stiff method's stages, observations and folds shoot whatever the solver: only the
+/// t = 0 solves (the choice of the creep nodes) are collocated.
+#[test]
+fn the_stiff_method_shoots() {
+    let m = Material::with_branches(vec![MaxwellBranch {
+        fraction: 0.5,
+        relaxation_time: 1e-6,
+    }])
+    .unwrap();
+    let spec = HistorySpec {
+        end: 10.0,
+        outputs: vec![],
+        pressure: Program::constant(0.6),
+        coupling: None,
+        method: Method::Adaptive,
+    };
+    let grid = uniform_grid(21);
+    let problem = HistoryProblem {
+        prestretch: 1.0,
+        material: &m,
+        magnet: NoField,
+        wrinkling: Wrinkling::Flagged,
+        spec: &spec,
+    };
+    let method = Adaptive::new(problem, 1e-6, &grid)
+        .with_solver(Discretisation::Collocation)
+        .with_integrator(Integrator::Implicit);
+    let h = method
+        .run(&mut |_| std::ops::ControlFlow::Continue(()))
+        .unwrap();
+    let s = method.chord_stats();
+    eprintln!("{s:?}, {:?}", h.stats);
+    assert!(h.stats.implicit_steps > 5, "{:?}", h.stats);
+    assert!(h.stats.equilibria > 100, "{:?}", h.stats);
+    assert!(s.stages + s.fresh <= 4 && s.folds_near == 0, "{s:?}");
+}
