@@ -8,11 +8,13 @@
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! valgrind --tool=callgrind target/release/examples/profile wrinkled relaxed  # 100 × (P = 0.6, qu2024 κ = 1.3)
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium qu2024 free collocation 1e-8
+//! valgrind --tool=callgrind target/release/examples/profile equilibrium qu2024 free collocation 1e-6 101
 //! valgrind --tool=callgrind target/release/examples/profile sweep collocation 1e-6 once
 //! ```
 //!
-//! `equilibrium` takes a model, a fibre, a discretisation (`shooting`, `collocation`) and a
-//! tolerance (default 1e-6), and prints the pole height's error against a 1e-12 shot.
+//! `equilibrium` takes a model, a fibre, a discretisation (`shooting`, `collocation`), a
+//! tolerance (default 1e-6) and a number of output points (default 0; the bench's
+//! `equilibrium_field` has 101), and prints the pole height's error against a 1e-12 shot.
 //!
 //! `sweep` takes a discretisation and a tolerance: the bench's 41 × 41 sweep of volumes (qu2024
 //! κ ∈ [−0.1, 0.1], P ∈ [0.1, 1.2]), timed, with the worst relative error of its volumes against
@@ -64,6 +66,17 @@ fn creep(
 /// The hyperelastic membrane at k = 1 and P = 0.6 under `magnet`, no output grid: the
 /// equilibrium, reference and limit workloads.
 fn at_p06(magnet: Magnet, wrinkling: Wrinkling, solver: Discretisation, tolerance: f64) -> Problem {
+    at_p06_on(magnet, wrinkling, solver, tolerance, 0)
+}
+
+/// [`at_p06`] with fields on `output_points` points.
+fn at_p06_on(
+    magnet: Magnet,
+    wrinkling: Wrinkling,
+    solver: Discretisation,
+    tolerance: f64,
+    output_points: usize,
+) -> Problem {
     Problem {
         wrinkling,
         solver,
@@ -72,7 +85,7 @@ fn at_p06(magnet: Magnet, wrinkling: Wrinkling, solver: Discretisation, toleranc
         material: Material::hyperelastic(),
         magnet: Some(magnet),
         tolerance,
-        output_points: 0,
+        output_points,
     }
 }
 
@@ -81,8 +94,9 @@ fn one_equilibrium(
     wrinkling: Wrinkling,
     solver: Discretisation,
     tolerance: f64,
+    output_points: usize,
 ) -> Result<f64, Box<dyn std::error::Error>> {
-    let problem = at_p06(magnet, wrinkling, solver, tolerance);
+    let problem = at_p06_on(magnet, wrinkling, solver, tolerance, output_points);
     // A hundred solves, so that the count is the solver's and not the process start-up's.
     let mut height = 0.0;
     for _ in 0..100 {
@@ -196,7 +210,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .and_then(|w| Wrinkling::from_name(w))
             .ok_or("wrinkled flagged|relaxed")?;
         let magnet = Magnet::new(MagnetModel::Qu2024, 1.3);
-        let height = one_equilibrium(magnet, wrinkling, Discretisation::Shooting, 1e-6)?;
+        let height = one_equilibrium(magnet, wrinkling, Discretisation::Shooting, 1e-6, 0)?;
         println!("{which}: pole height {height:.15}");
         return Ok(());
     }
@@ -217,6 +231,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(t) => t.parse()?,
         None => 1e-6,
     };
+    let output_points: usize = match args.get(5).filter(|_| which != "creep") {
+        Some(n) => n.parse()?,
+        None => 0,
+    };
     let magnet = Magnet {
         model,
         coupling: 0.1,
@@ -236,7 +254,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             creep(p, solver, tol)?
         }
         "equilibrium" => {
-            let h = one_equilibrium(magnet, Wrinkling::Flagged, solver, tolerance)?;
+            let h = one_equilibrium(magnet, Wrinkling::Flagged, solver, tolerance, output_points)?;
             let reference = one_reference(magnet)?;
             println!(
                 "relative error of the pole height: {:.1e}",
