@@ -684,7 +684,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             both.push(sol.u[j]);
             both.push(sol.u[m + j]);
         }
-        let mut rec = Recorded::default();
+        let mut rec = Recorded::with_capacity(grid.len());
         let mut xi = vec![1.0; self.meridian.field.len()];
         let mut last = l0;
         for &radius in grid {

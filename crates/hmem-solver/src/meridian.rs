@@ -64,20 +64,31 @@ fn first_step(tol: f64) -> f64 {
 }
 
 impl Recorded {
-    /// A recording that starts with the pole: R = 0, r = z = 0, equibiaxial stretch `l0`.
-    pub(crate) fn with_pole(l0: f64, energy: hmem_physics::EnergyDerivs) -> Self {
+    /// An empty recording with room for `n` points.
+    pub(crate) fn with_capacity(n: usize) -> Self {
         Recorded {
-            radius: vec![0.0],
-            r: vec![0.0],
-            z: vec![0.0],
-            local: vec![Local {
-                l1: l0,
-                l2: l0,
-                cos: 1.0,
-                sin: 0.0,
-                energy,
-            }],
+            radius: Vec::with_capacity(n),
+            r: Vec::with_capacity(n),
+            z: Vec::with_capacity(n),
+            local: Vec::with_capacity(n),
         }
+    }
+
+    /// A recording that starts with the pole: R = 0, r = z = 0, equibiaxial stretch `l0`,
+    /// with room for `more` points after it.
+    pub(crate) fn with_pole(l0: f64, energy: hmem_physics::EnergyDerivs, more: usize) -> Self {
+        let mut rec = Self::with_capacity(more + 1);
+        rec.radius.push(0.0);
+        rec.r.push(0.0);
+        rec.z.push(0.0);
+        rec.local.push(Local {
+            l1: l0,
+            l2: l0,
+            cos: 1.0,
+            sin: 0.0,
+            energy,
+        });
+        rec
     }
 }
 
@@ -160,7 +171,7 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
         let mut xi_obs = vec![1.0; n];
         let mut last_obs = l0;
         if let Some(rec) = record.as_deref_mut() {
-            *rec = Recorded::with_pole(l0, pole_energy);
+            *rec = Recorded::with_pole(l0, pole_energy, record_at.len());
         }
         let observe = |x: f64, y: &[f64; 4]| {
             let Some(rec) = record.as_deref_mut() else {
@@ -436,7 +447,11 @@ impl<M: MagnetTerm, F: InternalState> Meridian<'_, M, F> {
         let mut xi = vec![1.0; self.field.len()];
         self.field.at(0.0, &mut xi);
         let l0 = l0 + delta;
-        let mut rec = Recorded::with_pole(l0, self.membrane.energy(&Stretch::equibiaxial(l0), &xi));
+        let mut rec = Recorded::with_pole(
+            l0,
+            self.membrane.energy(&Stretch::equibiaxial(l0), &xi),
+            raw.len(),
+        );
         let mut last = l0;
         for (x, y) in raw {
             let (r, q, z) = (

@@ -100,7 +100,7 @@ impl<'a, M: MagnetTerm> PaperProcedure<'a, M> {
         };
         let mut y = [l0 * POLE_START, POLE_START * pole.d1, 0.0, 0.0];
         if let Some(rec) = rec.as_deref_mut() {
-            *rec = Recorded::with_pole(l0, pole);
+            *rec = Recorded::with_pole(l0, pole, 0);
         }
         let add = |y: &[f64; 4], k: &[f64; 4], s: f64| {
             let mut o = *y;

@@ -760,7 +760,7 @@ impl<M: MagnetTerm, F: InternalState> Shooting<'_, M, F> {
     fn flat_state(&self, grid: &[f64]) -> Equilibrium {
         let k = self.k();
         let mut xi = vec![1.0; self.meridian.field.len()];
-        let mut rec = Recorded::default();
+        let mut rec = Recorded::with_capacity(grid.len() + 1);
         for &radius in std::iter::once(&0.0).chain(grid.iter().filter(|&&g| g > 0.0)) {
             self.meridian.field.at(radius, &mut xi);
             let energy = self

@@ -1,6 +1,6 @@
 //! An equilibrium state along the reference radius, and what is read off it.
 
-use hmem_physics::{MagnetTerm, Membrane, Stretch, TensionState, Wrinkling};
+use hmem_physics::{EnergyDerivs, MagnetTerm, Membrane, Stretch, TensionState, Wrinkling};
 
 use crate::internal::InternalState;
 use crate::meridian::Recorded;
@@ -65,24 +65,29 @@ impl Fields {
     /// pole height so that z(1) = 0 whether or not the rim is among the recorded radii.
     pub(crate) fn from_recorded(rec: &Recorded, pole_height: f64) -> Self {
         let z_rim = -pole_height;
-        let mut f = Fields {
+        // Each column collected at its length (pushes regrew a dozen vectors a point).
+        let stretches: Vec<Stretch> = rec.local.iter().map(|l| l.stretch()).collect();
+        let column = |f: &dyn Fn(&Stretch, &EnergyDerivs) -> f64| -> Vec<f64> {
+            stretches
+                .iter()
+                .zip(&rec.local)
+                .map(|(s, l)| f(s, &l.energy))
+                .collect()
+        };
+        Fields {
             radius: rec.radius.clone(),
             r: rec.r.clone(),
             z: rec.z.iter().map(|z| z - z_rim).collect(),
+            phi: column(&|s, _| s.phi),
+            lambda1: column(&|s, _| s.l1),
+            lambda2: column(&|s, _| s.l2),
+            lambda3: column(&|s, _| s.l3()),
+            s1: column(&|_, e| e.d1),
+            s2: column(&|_, e| e.d2),
+            sigma1: column(&|s, e| s.l1 * e.d1),
+            sigma2: column(&|s, e| s.l2 * e.d2),
             ..Default::default()
-        };
-        for l in &rec.local {
-            let s = l.stretch();
-            f.phi.push(s.phi);
-            f.lambda1.push(s.l1);
-            f.lambda2.push(s.l2);
-            f.lambda3.push(s.l3());
-            f.s1.push(l.energy.d1);
-            f.s2.push(l.energy.d2);
-            f.sigma1.push(s.l1 * l.energy.d1);
-            f.sigma2.push(s.l2 * l.energy.d2);
         }
-        f
     }
 
     /// Fills the internal variables from the state the equilibrium was solved under, the
@@ -94,7 +99,10 @@ impl Fields {
     ) -> Self {
         let w = state.len();
         let mut at = vec![1.0; w];
-        self.xi = vec![Vec::with_capacity(self.radius.len()); w];
+        // One allocation per column (`vec![v; w]` clones without the capacity).
+        self.xi = (0..w)
+            .map(|_| Vec::with_capacity(self.radius.len()))
+            .collect();
         self.xi_names = membrane.internal_names();
         self.fibre_tilt.clear();
         self.tension_state.clear();
@@ -102,7 +110,18 @@ impl Fields {
         self.wrinkled_at.clear();
         self.slack_at.clear();
         self.hoop_indicator.clear();
-        for j in 0..self.radius.len() {
+        let n = self.radius.len();
+        if M::SHEARS {
+            self.fibre_tilt.reserve(n);
+        }
+        if membrane.wrinkling == Wrinkling::Relaxed {
+            self.tension_state.reserve(n);
+            self.lambda2_material.reserve(n);
+        }
+        self.hoop_indicator.reserve(n);
+        self.wrinkled_at.reserve(n);
+        self.slack_at.reserve(n);
+        for j in 0..n {
             let radius = self.radius[j];
             state.at(radius, &mut at);
             for (column, &x) in self.xi.iter_mut().zip(&at) {
@@ -125,7 +144,12 @@ impl Fields {
             self.tension_state.push(r.state.code());
             self.lambda2_material.push(r.material.l2);
         }
-        let unrelaxed = membrane.energy_unrelaxed(s, xi).d2;
+        // Flagged, the relaxation's energy is the unrelaxed one at `s`: not evaluated twice.
+        let unrelaxed = if relaxed {
+            membrane.energy_unrelaxed(s, xi).d2
+        } else {
+            r.energy.d2
+        };
         self.hoop_indicator.push(unrelaxed);
         let slack = r.state == TensionState::Slack;
         self.slack_at.push(slack);
