@@ -4,6 +4,7 @@
 //! The nodes are those of [`crate::radial::Nodes`] (s_j = (1 − cos(jπ/n))/2, increasing from
 //! the pole), so interpolation and coefficients are that module's.
 
+use std::cell::RefCell;
 use std::ops::Deref;
 use std::sync::Arc;
 
@@ -30,9 +31,32 @@ pub(crate) struct Tables {
     transform: Vec<f64>,
 }
 
+/// Degrees up to this are built once per thread and shared ([`Basis::new`]): at most about
+/// 1.5 MB of tables, where a solve at degree 6 spent 5 % of its time in the cosines.
+const CACHED_DEGREES: usize = 64;
+
+thread_local! {
+    static CACHE: RefCell<Vec<Option<Basis>>> = const { RefCell::new(Vec::new()) };
+}
+
 impl Basis {
+    /// The basis of degree `n` (at least 2): the thread's shared copy up to
+    /// [`CACHED_DEGREES`], else built afresh.
     pub fn new(n: usize) -> Self {
         let n = n.max(2);
+        if n > CACHED_DEGREES {
+            return Self::build(n);
+        }
+        CACHE.with(|cache| {
+            let mut cache = cache.borrow_mut();
+            if cache.len() <= n {
+                cache.resize(n + 1, None);
+            }
+            cache[n].get_or_insert_with(|| Self::build(n)).clone()
+        })
+    }
+
+    fn build(n: usize) -> Self {
         let pi = std::f64::consts::PI;
         let s: Vec<f64> = (0..=n)
             .map(|j| 0.5 * (1.0 - (j as f64 * pi / n as f64).cos()))
