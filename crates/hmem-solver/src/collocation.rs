@@ -679,21 +679,21 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             .collect();
         let volume = -0.5 * std::f64::consts::PI * integral(&basis.coefficients(&integrand));
         let l0 = sol.u[0];
-        let mut both = Vec::with_capacity(2 * m);
+        // a, b and the nodal λ1, node-major: the interpolated λ1 starts each inversion within
+        // the truncation error of its answer, one energy evaluation from it (the last output
+        // point's λ1 was 1e-3 away on 101 points, three evaluations).
+        let mut nodal = Vec::with_capacity(3 * m);
         for j in 0..m {
-            both.push(sol.u[j]);
-            both.push(sol.u[m + j]);
+            nodal.extend([sol.u[j], sol.u[m + j], sol.points[j].local.l1]);
         }
         let mut rec = Recorded::with_capacity(grid.len());
         let mut xi = vec![1.0; self.meridian.field.len()];
-        let mut last = l0;
         for &radius in grid {
-            let mut v = [0.0; 2];
-            basis.nodes.interpolate(&both, 2, radius, &mut v);
+            let mut v = [0.0; 3];
+            basis.nodes.interpolate(&nodal, 3, radius, &mut v);
             self.meridian.field.at(radius, &mut xi);
             let bb = -0.5 * p * radius * v[0] * v[0];
-            let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, last)?;
-            last = loc.l1;
+            let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, v[2])?;
             rec.radius.push(radius);
             rec.r.push(radius * v[0]);
             rec.z.push(z_at(radius));

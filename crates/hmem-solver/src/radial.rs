@@ -56,13 +56,15 @@ impl Nodes {
     /// Interpolates `values` (node-major, `width` per node) at radius `r` into `out`.
     ///
     /// This runs at every right-hand-side evaluation of every shot of a creep history, so
-    /// the common widths (one or two branches: 2 or 4 dashpot stretches) get a loop with
-    /// the width known at compile time.
+    /// the common widths (one or two branches: 2 or 4 dashpot stretches; a collocated
+    /// state's a, b and λ1) get a loop with the width known at compile time. Each component
+    /// is summed in the same order whatever the width, so the results agree to the bit.
     pub fn interpolate(&self, values: &[f64], width: usize, r: f64, out: &mut [f64]) {
         let s = r * r;
         match width {
             1 => self.interpolate_fixed::<1>(values, s, out),
             2 => self.interpolate_fixed::<2>(values, s, out),
+            3 => self.interpolate_fixed::<3>(values, s, out),
             4 => self.interpolate_fixed::<4>(values, s, out),
             _ => self.interpolate_long(values, width, s, out),
         }
