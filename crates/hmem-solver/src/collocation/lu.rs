@@ -27,9 +27,9 @@ impl Lu {
                 return None;
             }
             if p != k {
-                for j in 0..m {
-                    a.swap(k * m + j, p * m + j);
-                }
+                // p > k: the two rows as disjoint slices, swapped whole.
+                let (upper, lower) = a.split_at_mut(p * m);
+                upper[k * m..(k + 1) * m].swap_with_slice(&mut lower[..m]);
                 perm.swap(k, p);
             }
             let (top, bottom) = a.split_at_mut((k + 1) * m);
