@@ -525,7 +525,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
         let l0 = hint
             .filter(|h| *h > k && *h < max)
-            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
+            .unwrap_or_else(|| sphere::pole_stretch_coarse(self.meridian.membrane, k, p));
         let stable = |sol: &Solution| {
             // The stable branch: λ0 rises with P, above the flat state and below the fold.
             let l0 = sol.u[0];

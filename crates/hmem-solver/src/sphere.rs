@@ -49,6 +49,58 @@ pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// [`pole_stretch`] as coarse as a start Newton refines anyway wants it (collocation's cap,
+/// itself some per cent off the solution): the same scan, stopped at the first point whose
+/// estimate reaches `p`, and the crossing before it by the Illinois variant of regula falsi
+/// to 0.1 % of `p` (about 4 estimates where the full scan and bisection took 22). The
+/// estimate vanishes on the flat state λ = k, where the scan starts; as [`pole_stretch`],
+/// the scan's largest estimate if none reaches `p`.
+pub fn pole_stretch_coarse<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
+    let xi = unrelaxed_at(m, 1);
+    let pressure = |l| pressure_with(m, &xi, k, l);
+    let (mut prev, mut qprev) = (k, 0.0);
+    let (mut best, mut pbest) = (2.0 * k, f64::NEG_INFINITY);
+    for i in 1..=8 {
+        let l = k * (1.0 + 0.2 * i as f64);
+        let q = pressure(l);
+        if q >= p {
+            let (mut a, mut fa, mut b, mut fb) = (prev, qprev - p, l, q - p);
+            let mut side = 0;
+            let mut c = b;
+            for _ in 0..8 {
+                c = b - fb * (b - a) / (fb - fa);
+                if !(c > a && c < b) {
+                    c = 0.5 * (a + b);
+                }
+                let fc = pressure(c) - p;
+                if fc.abs() <= 1e-3 * p {
+                    break;
+                }
+                // Illinois: halve the stale end's value when the same end moves twice.
+                if fc < 0.0 {
+                    (a, fa) = (c, fc);
+                    if side == -1 {
+                        fb *= 0.5;
+                    }
+                    side = -1;
+                } else {
+                    (b, fb) = (c, fc);
+                    if side == 1 {
+                        fa *= 0.5;
+                    }
+                    side = 1;
+                }
+            }
+            return c;
+        }
+        if q > pbest {
+            (best, pbest) = (l, q);
+        }
+        (prev, qprev) = (l, q);
+    }
+    best
+}
+
 /// θ in (0, π) with sin θ / θ = q, q in (0, 1): Newton from the small-angle series
 /// sin θ/θ ≈ 1 − θ²/6, safeguarded by bisection.
 pub(crate) fn half_angle(q: f64) -> f64 {
