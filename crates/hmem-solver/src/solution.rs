@@ -131,34 +131,36 @@ impl Fields {
             if M::SHEARS {
                 self.fibre_tilt.push(membrane.fibre_tilt(&s, &at));
             }
-            self.push_tension(membrane, &s, &at);
+            self.push_tension(membrane, j, &s, &at);
         }
         self
     }
 
-    /// The tension state of one point at geometric stretch `s` (docs/model.md §6).
-    fn push_tension<M: MagnetTerm>(&mut self, membrane: &Membrane<M>, s: &Stretch, xi: &[f64]) {
-        let r = membrane.relaxation(s, xi);
-        let relaxed = membrane.wrinkling == Wrinkling::Relaxed;
-        if relaxed {
-            self.tension_state.push(r.state.code());
-            self.lambda2_material.push(r.material.l2);
+    /// The tension state of point `j` at geometric stretch `s` (docs/model.md §6).
+    fn push_tension<M: MagnetTerm>(
+        &mut self,
+        membrane: &Membrane<M>,
+        j: usize,
+        s: &Stretch,
+        xi: &[f64],
+    ) {
+        if membrane.wrinkling == Wrinkling::Flagged {
+            // Flagged, the energy is the unrelaxed one, whose stresses s1, s2 the fields hold
+            // from the converged inversion (to round-off): no energy evaluation. The zone is
+            // σ2 < 0 (slack points included, as the paper flags them).
+            let (d1, d2) = (self.s1[j], self.s2[j]);
+            self.hoop_indicator.push(d2);
+            self.slack_at.push(d1 < 0.0 && d2 < 0.0);
+            self.wrinkled_at.push(d2 < 0.0);
+            return;
         }
-        // Flagged, the relaxation's energy is the unrelaxed one at `s`: not evaluated twice.
-        let unrelaxed = if relaxed {
-            membrane.energy_unrelaxed(s, xi).d2
-        } else {
-            r.energy.d2
-        };
-        self.hoop_indicator.push(unrelaxed);
-        let slack = r.state == TensionState::Slack;
-        self.slack_at.push(slack);
-        // Flagged, the zone is σ2 < 0 (slack points included, as the paper flags them).
-        self.wrinkled_at.push(if relaxed {
-            r.state == TensionState::Wrinkled
-        } else {
-            unrelaxed < 0.0
-        });
+        let r = membrane.relaxation(s, xi);
+        self.tension_state.push(r.state.code());
+        self.lambda2_material.push(r.material.l2);
+        self.hoop_indicator
+            .push(membrane.energy_unrelaxed(s, xi).d2);
+        self.slack_at.push(r.state == TensionState::Slack);
+        self.wrinkled_at.push(r.state == TensionState::Wrinkled);
     }
 
     /// The columns in output order: [`FIELD_NAMES`], the fibre tilt (where the fibre is
