@@ -1,6 +1,6 @@
 //! An equilibrium state along the reference radius, and what is read off it.
 
-use hmem_physics::{EnergyDerivs, MagnetTerm, Membrane, Stretch, TensionState, Wrinkling};
+use hmem_physics::{MagnetTerm, Membrane, Stretch, TensionState, Wrinkling};
 
 use crate::internal::InternalState;
 use crate::meridian::Recorded;
@@ -67,25 +67,27 @@ impl Fields {
         let z_rim = -pole_height;
         // Each column collected at its length (pushes regrew a dozen vectors a point).
         let stretches: Vec<Stretch> = rec.local.iter().map(|l| l.stretch()).collect();
-        let column = |f: &dyn Fn(&Stretch, &EnergyDerivs) -> f64| -> Vec<f64> {
-            stretches
-                .iter()
-                .zip(&rec.local)
-                .map(|(s, l)| f(s, &l.energy))
-                .collect()
-        };
+        let energies = || rec.local.iter().map(|l| &l.energy);
         Fields {
             radius: rec.radius.clone(),
             r: rec.r.clone(),
             z: rec.z.iter().map(|z| z - z_rim).collect(),
-            phi: column(&|s, _| s.phi),
-            lambda1: column(&|s, _| s.l1),
-            lambda2: column(&|s, _| s.l2),
-            lambda3: column(&|s, _| s.l3()),
-            s1: column(&|_, e| e.d1),
-            s2: column(&|_, e| e.d2),
-            sigma1: column(&|s, e| s.l1 * e.d1),
-            sigma2: column(&|s, e| s.l2 * e.d2),
+            phi: stretches.iter().map(|s| s.phi).collect(),
+            lambda1: stretches.iter().map(|s| s.l1).collect(),
+            lambda2: stretches.iter().map(|s| s.l2).collect(),
+            lambda3: stretches.iter().map(|s| s.l3()).collect(),
+            s1: energies().map(|e| e.d1).collect(),
+            s2: energies().map(|e| e.d2).collect(),
+            sigma1: stretches
+                .iter()
+                .zip(energies())
+                .map(|(s, e)| s.l1 * e.d1)
+                .collect(),
+            sigma2: stretches
+                .iter()
+                .zip(energies())
+                .map(|(s, e)| s.l2 * e.d2)
+                .collect(),
             ..Default::default()
         }
     }
@@ -111,16 +113,30 @@ impl Fields {
         self.slack_at.clear();
         self.hoop_indicator.clear();
         let n = self.radius.len();
+        let flagged = membrane.wrinkling == Wrinkling::Flagged;
+        if flagged {
+            // Flagged, the energy is the unrelaxed one, whose stresses s1, s2 the fields hold
+            // from the converged inversion (to round-off): no energy evaluation. The zone is
+            // σ2 < 0 (slack points included, as the paper flags them).
+            self.hoop_indicator = self.s2.clone();
+            self.wrinkled_at = self.s2.iter().map(|&d2| d2 < 0.0).collect();
+            self.slack_at = (self.s1.iter().zip(&self.s2))
+                .map(|(&d1, &d2)| d1 < 0.0 && d2 < 0.0)
+                .collect();
+        } else {
+            self.tension_state.reserve(n);
+            self.lambda2_material.reserve(n);
+            self.hoop_indicator.reserve(n);
+            self.wrinkled_at.reserve(n);
+            self.slack_at.reserve(n);
+        }
         if M::SHEARS {
             self.fibre_tilt.reserve(n);
         }
-        if membrane.wrinkling == Wrinkling::Relaxed {
-            self.tension_state.reserve(n);
-            self.lambda2_material.reserve(n);
+        // Nothing left per point for a flagged hyperelastic membrane with a normal fibre.
+        if w == 0 && !M::SHEARS && flagged {
+            return self;
         }
-        self.hoop_indicator.reserve(n);
-        self.wrinkled_at.reserve(n);
-        self.slack_at.reserve(n);
         for j in 0..n {
             let radius = self.radius[j];
             state.at(radius, &mut at);
@@ -131,29 +147,15 @@ impl Fields {
             if M::SHEARS {
                 self.fibre_tilt.push(membrane.fibre_tilt(&s, &at));
             }
-            self.push_tension(membrane, j, &s, &at);
+            if !flagged {
+                self.push_relaxed(membrane, &s, &at);
+            }
         }
         self
     }
 
-    /// The tension state of point `j` at geometric stretch `s` (docs/model.md §6).
-    fn push_tension<M: MagnetTerm>(
-        &mut self,
-        membrane: &Membrane<M>,
-        j: usize,
-        s: &Stretch,
-        xi: &[f64],
-    ) {
-        if membrane.wrinkling == Wrinkling::Flagged {
-            // Flagged, the energy is the unrelaxed one, whose stresses s1, s2 the fields hold
-            // from the converged inversion (to round-off): no energy evaluation. The zone is
-            // σ2 < 0 (slack points included, as the paper flags them).
-            let (d1, d2) = (self.s1[j], self.s2[j]);
-            self.hoop_indicator.push(d2);
-            self.slack_at.push(d1 < 0.0 && d2 < 0.0);
-            self.wrinkled_at.push(d2 < 0.0);
-            return;
-        }
+    /// The relaxed tension state of one point at geometric stretch `s` (docs/model.md §6).
+    fn push_relaxed<M: MagnetTerm>(&mut self, membrane: &Membrane<M>, s: &Stretch, xi: &[f64]) {
         let r = membrane.relaxation(s, xi);
         self.tension_state.push(r.state.code());
         self.lambda2_material.push(r.material.l2);
