@@ -32,7 +32,7 @@ use crate::inversion::{Local, invert};
 use crate::meridian::{Meridian, Recorded};
 use crate::solution::{Equilibrium, Fields, LimitPoint};
 use crate::sphere;
-use basis::{Basis, antiderivative, clenshaw, integral};
+use basis::{Basis, antiderivative, clenshaw, clenshaw_many, integral};
 use lu::Lu;
 
 pub(crate) use chord::Chord;
@@ -679,24 +679,30 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             .collect();
         let volume = -0.5 * std::f64::consts::PI * integral(&basis.coefficients(&integrand));
         let l0 = sol.u[0];
-        // a, b and the nodal λ1, node-major: the interpolated λ1 starts each inversion within
-        // the truncation error of its answer, one energy evaluation from it (the last output
-        // point's λ1 was 1e-3 away on 101 points, three evaluations).
-        let mut nodal = Vec::with_capacity(3 * m);
-        for j in 0..m {
-            nodal.extend([sol.u[j], sol.u[m + j], sol.points[j].local.l1]);
-        }
+        // The series of z, a, b and the nodal λ1, summed together at each output point (one
+        // Clenshaw recurrence of four components, where barycentric interpolation divided
+        // by every node's distance). The interpolated λ1 starts each inversion within the
+        // truncation error of its answer (the last output point's λ1 was 1e-3 away on 101
+        // points, a Newton step more); a and b have one coefficient fewer than z.
+        let nodal_l1: Vec<f64> = sol.points.iter().map(|q| q.local.l1).collect();
+        let [ca, cb, cl] = [&sol.u[..m], &sol.u[m..], &nodal_l1[..]].map(|v| basis.coefficients(v));
+        let series: Vec<[f64; 4]> = (0..z_coeffs.len())
+            .map(|k| {
+                let at = |c: &[f64]| c.get(k).copied().unwrap_or(0.0);
+                [z_coeffs[k], at(&ca), at(&cb), at(&cl)]
+            })
+            .collect();
         let mut rec = Recorded::with_capacity(grid.len());
         let mut xi = vec![1.0; self.meridian.field.len()];
         for &radius in grid {
-            let mut v = [0.0; 3];
-            basis.nodes.interpolate(&nodal, 3, radius, &mut v);
+            let [z, a, b, l1] = clenshaw_many(&series, 2.0 * radius * radius - 1.0);
             self.meridian.field.at(radius, &mut xi);
-            let bb = -0.5 * p * radius * v[0] * v[0];
-            let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, v[2])?;
+            let bb = -0.5 * p * radius * a * a;
+            let loc = invert(self.meridian.membrane, a, &xi, b, bb, l1)?;
             rec.radius.push(radius);
-            rec.r.push(radius * v[0]);
-            rec.z.push(z_at(radius));
+            rec.r.push(radius * a);
+            // As z_at: zero at the pole exactly.
+            rec.z.push(if radius == 0.0 { 0.0 } else { 0.25 * z });
             rec.local.push(loc);
         }
         Some(Equilibrium {

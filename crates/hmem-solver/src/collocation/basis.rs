@@ -163,6 +163,22 @@ pub(crate) fn clenshaw(c: &[f64], x: f64) -> f64 {
     c.first().copied().unwrap_or(0.0) + x * b1 - b2
 }
 
+/// [`clenshaw`] for `W` series at once, their coefficients interleaved (`c[k][w]` for
+/// series w): each series is summed exactly as [`clenshaw`] sums it.
+pub(crate) fn clenshaw_many<const W: usize>(c: &[[f64; W]], x: f64) -> [f64; W] {
+    let (mut b1, mut b2) = ([0.0; W], [0.0; W]);
+    for ck in c.iter().skip(1).rev() {
+        let mut b0 = [0.0; W];
+        for w in 0..W {
+            b0[w] = ck[w] + 2.0 * x * b1[w] - b2[w];
+        }
+        b2 = b1;
+        b1 = b0;
+    }
+    let c0 = c.first().copied().unwrap_or([0.0; W]);
+    std::array::from_fn(|w| c0[w] + x * b1[w] - b2[w])
+}
+
 /// ∫₀¹ f ds from the Chebyshev coefficients of f (Clenshaw–Curtis on the nodes):
 /// ½ Σ_{k even} c_k · 2/(1 − k²).
 pub(crate) fn integral(c: &[f64]) -> f64 {
