@@ -684,14 +684,21 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         // by every node's distance). The interpolated λ1 starts each inversion within the
         // truncation error of its answer (the last output point's λ1 was 1e-3 away on 101
         // points, a Newton step more); a and b have one coefficient fewer than z.
-        let nodal_l1: Vec<f64> = sol.points.iter().map(|q| q.local.l1).collect();
-        let [ca, cb, cl] = [&sol.u[..m], &sol.u[m..], &nodal_l1[..]].map(|v| basis.coefficients(v));
-        let series: Vec<[f64; 4]> = (0..z_coeffs.len())
-            .map(|k| {
-                let at = |c: &[f64]| c.get(k).copied().unwrap_or(0.0);
-                [z_coeffs[k], at(&ca), at(&cb), at(&cl)]
-            })
-            .collect();
+        // (None without an output grid, as on a sweep's continued points, where the transforms
+        // cost 4 % of a point.)
+        let series: Vec<[f64; 4]> = if grid.is_empty() {
+            Vec::new()
+        } else {
+            let nodal_l1: Vec<f64> = sol.points.iter().map(|q| q.local.l1).collect();
+            let [ca, cb, cl] =
+                [&sol.u[..m], &sol.u[m..], &nodal_l1[..]].map(|v| basis.coefficients(v));
+            (0..z_coeffs.len())
+                .map(|k| {
+                    let at = |c: &[f64]| c.get(k).copied().unwrap_or(0.0);
+                    [z_coeffs[k], at(&ca), at(&cb), at(&cl)]
+                })
+                .collect()
+        };
         let mut rec = Recorded::with_capacity(grid.len());
         let mut xi = vec![1.0; self.meridian.field.len()];
         for &radius in grid {
