@@ -52,15 +52,24 @@ impl Lu {
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
         let m = self.m;
         let mut x: Vec<f64> = self.perm.iter().map(|&i| b[i]).collect();
-        for i in 0..m {
-            let row = &self.a[i * m..i * m + i];
-            let s: f64 = row.iter().zip(&x[..i]).map(|(l, x)| l * x).sum();
-            x[i] -= s;
+        // Row by row, each dot product summed in order from −0 (as `Iterator::sum`), the
+        // rows and the solution as slices of equal length so that the loops carry no
+        // bounds checks.
+        for (i, row) in self.a.chunks_exact(m).enumerate() {
+            let (done, rest) = x.split_at_mut(i);
+            let mut s = -0.0;
+            for (l, x) in row[..i].iter().zip(done.iter()) {
+                s += l * x;
+            }
+            rest[0] -= s;
         }
-        for i in (0..m).rev() {
-            let row = &self.a[i * m + i + 1..(i + 1) * m];
-            let s: f64 = row.iter().zip(&x[i + 1..]).map(|(u, x)| u * x).sum();
-            x[i] = (x[i] - s) / self.a[i * m + i];
+        for (i, row) in self.a.chunks_exact(m).enumerate().rev() {
+            let (head, done) = x.split_at_mut(i + 1);
+            let mut s = -0.0;
+            for (u, x) in row[i + 1..].iter().zip(done.iter()) {
+                s += u * x;
+            }
+            head[i] = (head[i] - s) / row[i];
         }
         x
     }
