@@ -32,7 +32,7 @@ use crate::inversion::{Local, invert};
 use crate::meridian::{Meridian, Recorded};
 use crate::solution::{Equilibrium, Fields, LimitPoint};
 use crate::sphere;
-use basis::{Basis, antiderivative, clenshaw, integral};
+use basis::{Basis, antiderivative, clenshaw, clenshaw_many, integral};
 use lu::Lu;
 
 pub(crate) use chord::Chord;
@@ -525,7 +525,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         let max = limit.map_or(f64::INFINITY, |l| l.pole_stretch);
         let l0 = hint
             .filter(|h| *h > k && *h < max)
-            .unwrap_or_else(|| sphere::pole_stretch(self.meridian.membrane, k, p));
+            .unwrap_or_else(|| sphere::pole_stretch_coarse(self.meridian.membrane, k, p));
         let stable = |sol: &Solution| {
             // The stable branch: λ0 rises with P, above the flat state and below the fold.
             let l0 = sol.u[0];
@@ -679,24 +679,37 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             .collect();
         let volume = -0.5 * std::f64::consts::PI * integral(&basis.coefficients(&integrand));
         let l0 = sol.u[0];
-        let mut both = Vec::with_capacity(2 * m);
-        for j in 0..m {
-            both.push(sol.u[j]);
-            both.push(sol.u[m + j]);
-        }
-        let mut rec = Recorded::default();
+        // The series of z, a, b and the nodal λ1, summed together at each output point (one
+        // Clenshaw recurrence of four components, where barycentric interpolation divided
+        // by every node's distance). The interpolated λ1 starts each inversion within the
+        // truncation error of its answer (the last output point's λ1 was 1e-3 away on 101
+        // points, a Newton step more); a and b have one coefficient fewer than z.
+        // (None without an output grid, as on a sweep's continued points, where the transforms
+        // cost 4 % of a point.)
+        let series: Vec<[f64; 4]> = if grid.is_empty() {
+            Vec::new()
+        } else {
+            let nodal_l1: Vec<f64> = sol.points.iter().map(|q| q.local.l1).collect();
+            let [ca, cb, cl] =
+                [&sol.u[..m], &sol.u[m..], &nodal_l1[..]].map(|v| basis.coefficients(v));
+            (0..z_coeffs.len())
+                .map(|k| {
+                    let at = |c: &[f64]| c.get(k).copied().unwrap_or(0.0);
+                    [z_coeffs[k], at(&ca), at(&cb), at(&cl)]
+                })
+                .collect()
+        };
+        let mut rec = Recorded::with_capacity(grid.len());
         let mut xi = vec![1.0; self.meridian.field.len()];
-        let mut last = l0;
         for &radius in grid {
-            let mut v = [0.0; 2];
-            basis.nodes.interpolate(&both, 2, radius, &mut v);
+            let [z, a, b, l1] = clenshaw_many(&series, 2.0 * radius * radius - 1.0);
             self.meridian.field.at(radius, &mut xi);
-            let bb = -0.5 * p * radius * v[0] * v[0];
-            let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, last)?;
-            last = loc.l1;
+            let bb = -0.5 * p * radius * a * a;
+            let loc = invert(self.meridian.membrane, a, &xi, b, bb, l1)?;
             rec.radius.push(radius);
-            rec.r.push(radius * v[0]);
-            rec.z.push(z_at(radius));
+            rec.r.push(radius * a);
+            // As z_at: zero at the pole exactly.
+            rec.z.push(if radius == 0.0 { 0.0 } else { 0.25 * z });
             rec.local.push(loc);
         }
         Some(Equilibrium {

@@ -65,24 +65,31 @@ impl Fields {
     /// pole height so that z(1) = 0 whether or not the rim is among the recorded radii.
     pub(crate) fn from_recorded(rec: &Recorded, pole_height: f64) -> Self {
         let z_rim = -pole_height;
-        let mut f = Fields {
+        // Each column collected at its length (pushes regrew a dozen vectors a point).
+        let stretches: Vec<Stretch> = rec.local.iter().map(|l| l.stretch()).collect();
+        let energies = || rec.local.iter().map(|l| &l.energy);
+        Fields {
             radius: rec.radius.clone(),
             r: rec.r.clone(),
             z: rec.z.iter().map(|z| z - z_rim).collect(),
+            phi: stretches.iter().map(|s| s.phi).collect(),
+            lambda1: stretches.iter().map(|s| s.l1).collect(),
+            lambda2: stretches.iter().map(|s| s.l2).collect(),
+            lambda3: stretches.iter().map(|s| s.l3()).collect(),
+            s1: energies().map(|e| e.d1).collect(),
+            s2: energies().map(|e| e.d2).collect(),
+            sigma1: stretches
+                .iter()
+                .zip(energies())
+                .map(|(s, e)| s.l1 * e.d1)
+                .collect(),
+            sigma2: stretches
+                .iter()
+                .zip(energies())
+                .map(|(s, e)| s.l2 * e.d2)
+                .collect(),
             ..Default::default()
-        };
-        for l in &rec.local {
-            let s = l.stretch();
-            f.phi.push(s.phi);
-            f.lambda1.push(s.l1);
-            f.lambda2.push(s.l2);
-            f.lambda3.push(s.l3());
-            f.s1.push(l.energy.d1);
-            f.s2.push(l.energy.d2);
-            f.sigma1.push(s.l1 * l.energy.d1);
-            f.sigma2.push(s.l2 * l.energy.d2);
         }
-        f
     }
 
     /// Fills the internal variables from the state the equilibrium was solved under, the
@@ -94,7 +101,10 @@ impl Fields {
     ) -> Self {
         let w = state.len();
         let mut at = vec![1.0; w];
-        self.xi = vec![Vec::with_capacity(self.radius.len()); w];
+        // One allocation per column (`vec![v; w]` clones without the capacity).
+        self.xi = (0..w)
+            .map(|_| Vec::with_capacity(self.radius.len()))
+            .collect();
         self.xi_names = membrane.internal_names();
         self.fibre_tilt.clear();
         self.tension_state.clear();
@@ -102,7 +112,32 @@ impl Fields {
         self.wrinkled_at.clear();
         self.slack_at.clear();
         self.hoop_indicator.clear();
-        for j in 0..self.radius.len() {
+        let n = self.radius.len();
+        let flagged = membrane.wrinkling == Wrinkling::Flagged;
+        if flagged {
+            // Flagged, the energy is the unrelaxed one, whose stresses s1, s2 the fields hold
+            // from the converged inversion (to round-off): no energy evaluation. The zone is
+            // σ2 < 0 (slack points included, as the paper flags them).
+            self.hoop_indicator = self.s2.clone();
+            self.wrinkled_at = self.s2.iter().map(|&d2| d2 < 0.0).collect();
+            self.slack_at = (self.s1.iter().zip(&self.s2))
+                .map(|(&d1, &d2)| d1 < 0.0 && d2 < 0.0)
+                .collect();
+        } else {
+            self.tension_state.reserve(n);
+            self.lambda2_material.reserve(n);
+            self.hoop_indicator.reserve(n);
+            self.wrinkled_at.reserve(n);
+            self.slack_at.reserve(n);
+        }
+        if M::SHEARS {
+            self.fibre_tilt.reserve(n);
+        }
+        // Nothing left per point for a flagged hyperelastic membrane with a normal fibre.
+        if w == 0 && !M::SHEARS && flagged {
+            return self;
+        }
+        for j in 0..n {
             let radius = self.radius[j];
             state.at(radius, &mut at);
             for (column, &x) in self.xi.iter_mut().zip(&at) {
@@ -112,29 +147,22 @@ impl Fields {
             if M::SHEARS {
                 self.fibre_tilt.push(membrane.fibre_tilt(&s, &at));
             }
-            self.push_tension(membrane, &s, &at);
+            if !flagged {
+                self.push_relaxed(membrane, &s, &at);
+            }
         }
         self
     }
 
-    /// The tension state of one point at geometric stretch `s` (docs/model.md §6).
-    fn push_tension<M: MagnetTerm>(&mut self, membrane: &Membrane<M>, s: &Stretch, xi: &[f64]) {
+    /// The relaxed tension state of one point at geometric stretch `s` (docs/model.md §6).
+    fn push_relaxed<M: MagnetTerm>(&mut self, membrane: &Membrane<M>, s: &Stretch, xi: &[f64]) {
         let r = membrane.relaxation(s, xi);
-        let relaxed = membrane.wrinkling == Wrinkling::Relaxed;
-        if relaxed {
-            self.tension_state.push(r.state.code());
-            self.lambda2_material.push(r.material.l2);
-        }
-        let unrelaxed = membrane.energy_unrelaxed(s, xi).d2;
-        self.hoop_indicator.push(unrelaxed);
-        let slack = r.state == TensionState::Slack;
-        self.slack_at.push(slack);
-        // Flagged, the zone is σ2 < 0 (slack points included, as the paper flags them).
-        self.wrinkled_at.push(if relaxed {
-            r.state == TensionState::Wrinkled
-        } else {
-            unrelaxed < 0.0
-        });
+        self.tension_state.push(r.state.code());
+        self.lambda2_material.push(r.material.l2);
+        self.hoop_indicator
+            .push(membrane.energy_unrelaxed(s, xi).d2);
+        self.slack_at.push(r.state == TensionState::Slack);
+        self.wrinkled_at.push(r.state == TensionState::Wrinkled);
     }
 
     /// The columns in output order: [`FIELD_NAMES`], the fibre tilt (where the fibre is
