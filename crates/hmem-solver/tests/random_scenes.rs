@@ -241,7 +241,8 @@ fn creep() -> impl Strategy<Value = (Problem, HistorySpec)> {
                     } else {
                         Wrinkling::Flagged
                     },
-                    solver: Discretisation::Shooting,
+                    // The scenes' default: stages collocated, stiff stretches shot.
+                    solver: Discretisation::Collocation,
                 };
                 let spec = HistorySpec {
                     end,
