@@ -4,7 +4,9 @@ mod common;
 
 use common::{creep, hyper, with_magnet};
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
-use hmem_solver::{History, HistorySpec, Method, Problem, Program, history, history_until, solve};
+use hmem_solver::{
+    Discretisation, History, HistorySpec, Method, Problem, Program, history, history_until, solve,
+};
 
 fn run(problem: &Problem, spec: &HistorySpec) -> History {
     history(problem, spec, &mut |_| {}).unwrap()
@@ -196,36 +198,44 @@ fn settles(problem: &Problem, spec: &HistorySpec) {
     }
 }
 
+/// The hard cases with either discretisation (collocation is the scenes' default).
 #[test]
 fn hard_cases_settle() {
-    let long_limit = 0.5 * 1.879_173_468_756;
-    let (pr, sp) = creep(long_limit - 1e-3, 200.0, 1e-6);
-    let h = run(&pr, &sp);
-    assert!(
-        h.instability.is_none(),
-        "P just below the long-time limit stays in equilibrium"
-    );
-    settles(&creep(1e-6, 40.0, 1e-6).0, &creep(1e-6, 40.0, 1e-6).1);
-    let (mut pr, sp) = creep(0.9, 40.0, 1e-6);
-    pr.prestretch = 1.5;
-    settles(&pr, &sp);
-    let (mut pr, sp) = creep(0.3, 40.0, 1e-6);
-    pr.material = Material::with_branches(vec![MaxwellBranch {
-        fraction: 0.95,
-        relaxation_time: 1.0,
-    }])
-    .unwrap();
-    settles(&pr, &sp);
-    for model in MagnetModel::ALL {
-        for c in [-0.5, 0.5] {
-            let (pr, sp) = creep(0.6, 20.0, 1e-6);
-            settles(&with_magnet(pr, model, c), &sp);
+    for solver in [Discretisation::Shooting, Discretisation::Collocation] {
+        let creep = |p: f64, end: f64, tol: f64| {
+            let (mut pr, sp) = common::creep(p, end, tol);
+            pr.solver = solver;
+            (pr, sp)
+        };
+        let long_limit = 0.5 * 1.879_173_468_756;
+        let (pr, sp) = creep(long_limit - 1e-3, 200.0, 1e-6);
+        let h = run(&pr, &sp);
+        assert!(
+            h.instability.is_none(),
+            "{solver:?}: P just below the long-time limit stays in equilibrium"
+        );
+        settles(&creep(1e-6, 40.0, 1e-6).0, &creep(1e-6, 40.0, 1e-6).1);
+        let (mut pr, sp) = creep(0.9, 40.0, 1e-6);
+        pr.prestretch = 1.5;
+        settles(&pr, &sp);
+        let (mut pr, sp) = creep(0.3, 40.0, 1e-6);
+        pr.material = Material::with_branches(vec![MaxwellBranch {
+            fraction: 0.95,
+            relaxation_time: 1.0,
+        }])
+        .unwrap();
+        settles(&pr, &sp);
+        for model in MagnetModel::ALL {
+            for c in [-0.5, 0.5] {
+                let (pr, sp) = creep(0.6, 20.0, 1e-6);
+                settles(&with_magnet(pr, model, c), &sp);
+            }
         }
+        let (pr, sp) = creep(0.8, 1000.0, 1e-6);
+        settles(&pr, &sp);
+        let (pr, sp) = creep(0.8, 5.0, 1e-12);
+        settles(&pr, &sp);
     }
-    let (pr, sp) = creep(0.8, 1000.0, 1e-6);
-    settles(&pr, &sp);
-    let (pr, sp) = creep(0.8, 5.0, 1e-12);
-    settles(&pr, &sp);
 }
 
 /// Stiff relaxation: a branch far faster than the history relaxes fully, and the stepper
