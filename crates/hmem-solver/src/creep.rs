@@ -7,11 +7,13 @@
 //!   from the decay of the Chebyshev coefficients of the initial creep rate;
 //! - the Dormand–Prince 5(4) pair in time with error control on ξ, stopping exactly at the
 //!   requested outputs and at the breakpoints of the loading programs;
-//! - every stage solves the equilibrium by Newton shooting warm-started from the last stage;
+//! - every stage solves the equilibrium, collocated by chord Newton (`collocation::chord`)
+//!   or shot from the pole warm-started from the last stage (`solver`; the stiff method's
+//!   stages shoot);
 //! - after every accepted step the limit pressure of the current branch (fixed ξ) is found
 //!   near the previous one; when it falls to the applied pressure, the crossing time t_c is
-//!   found by Brent's method on single steps from the last accepted state, so t_c is located
-//!   to the tolerance, not to a time step.
+//!   the fit of t(σ), σ = √margin, through the last margins (Brent's method on single steps
+//!   where its check fails), so t_c is located to the tolerance, not to a time step.
 //!
 //! Its parts: `Adaptive` solves the equilibria a history needs (stages, observations, fold
 //! states) and takes single Dormand–Prince steps; `AdaptiveRun` is its state in a history,
