@@ -84,11 +84,19 @@ fn normalised(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x / n).collect()
 }
 
-/// The row-major (w + 1)² matrix [J col; rowᵀ corner] from the w² matrix J.
-fn bordered(jac: &[f64], w: usize, col: &[f64], row: &[f64], corner: f64) -> Vec<f64> {
+/// The row-major (w + 1)² matrix [J col; rowᵀ corner] for the Jacobian J of the residual at
+/// `pts` (w = 2(n + 1)).
+fn bordered<M: MagnetTerm, F: InternalState>(
+    basis: &Basis,
+    pts: &[Point],
+    col: &[f64],
+    row: &[f64],
+    corner: f64,
+) -> Vec<f64> {
+    let w = 2 * basis.len();
     let mut out = vec![0.0; (w + 1) * (w + 1)];
+    Collocation::<M, F>::jacobian_into(basis, pts, &mut out, w + 1);
     for i in 0..w {
-        out[i * (w + 1)..i * (w + 1) + w].copy_from_slice(&jac[i * w..(i + 1) * w]);
         out[i * (w + 1) + w] = col[i];
     }
     out[w * (w + 1)..w * (w + 1) + w].copy_from_slice(row);
@@ -145,9 +153,8 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         pole[0] = 1.0;
         for _ in 0..MAX_ITERATIONS {
             self.count(|s| s.iterations += 1);
-            let jac = self.jacobian(&basis, &pts);
             let col = Self::pressure_column(&pts);
-            let lu = Lu::new(bordered(&jac, w, &col, &pole, 0.0), w + 1)?;
+            let lu = Lu::new(bordered::<M, F>(&basis, &pts, &col, &pole, 0.0), w + 1)?;
             let step: Vec<f64> = lu.solve(&res).into_iter().map(|x| -x).collect();
             let size = norm(&step);
             let r0 = norm(&res);
@@ -202,8 +209,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         tangent: &[f64],
     ) -> Option<(f64, Vec<f64>, Vec<f64>, Vec<f64>, f64, Lu)> {
         let w = 2 * basis.len();
-        let jac = self.jacobian(basis, pts);
-        let lu = Lu::new(bordered(&jac, w, border, tangent, 0.0), w + 1)?;
+        let lu = Lu::new(bordered::<M, F>(basis, pts, border, tangent, 0.0), w + 1)?;
         let e = last_unit(w);
         let x = lu.solve(&e);
         let y = lu.solve_transposed(&e);
@@ -213,22 +219,22 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         // differences of J and F_P along v (all else in the residual is linear in u).
         let scale = norm(v).max(1e-300);
         let h = 1e-5 * norm(u).max(1.0) / scale;
+        // Only wᵀ J is needed of the shifted Jacobians: formed row by row, not as matrices.
         let shifted = |sign: f64| -> Option<(Vec<f64>, Vec<f64>)> {
             let us: Vec<f64> = u.iter().zip(v).map(|(u, v)| u + sign * h * v).collect();
             let ps = self.points_with(basis, &us, p, Some(pts), true)?;
-            Some((self.jacobian(basis, &ps), Self::pressure_column(&ps)))
+            Some((
+                Self::adjoint_product(basis, &ps, adj),
+                Self::pressure_column(&ps),
+            ))
         };
         let (jp, cp) = shifted(1.0)?;
         let (jm, cm) = shifted(-1.0)?;
-        let mut g_u = vec![0.0; w];
-        for r in 0..w {
-            if adj[r] != 0.0 {
-                let (rp, rm) = (&jp[r * w..(r + 1) * w], &jm[r * w..(r + 1) * w]);
-                for i in 0..w {
-                    g_u[i] -= adj[r] * (rp[i] - rm[i]) / (2.0 * h);
-                }
-            }
-        }
+        let g_u: Vec<f64> = jp
+            .iter()
+            .zip(&jm)
+            .map(|(a, b)| -(a - b) / (2.0 * h))
+            .collect();
         let g_p = -(0..w)
             .map(|r| adj[r] * (cp[r] - cm[r]) / (2.0 * h))
             .sum::<f64>();
