@@ -200,17 +200,9 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         p: f64,
         grid: &[f64],
     ) -> Option<Equilibrium> {
-        if !self.collocates() {
-            return None;
-        }
-        let c = Collocation::new(s.meridian.clone(), s.tol);
-        let mut kept = self.chord.borrow_mut();
-        let (chord, stats) = &mut *kept;
-        let eq = c.stage_equilibrium(p, t, chord, stats, grid);
-        if eq.is_none() {
-            stats.shot += 1;
-        }
-        eq
+        self.with_chord(s, |c, chord, stats| {
+            c.stage_equilibrium(p, t, chord, stats, grid)
+        })
     }
 
     /// The pole stretch and the stretches at `radii` of the stage equilibrium at (t, p) by
@@ -222,13 +214,29 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         p: f64,
         radii: &[f64],
     ) -> Option<(f64, Vec<Stretch>)> {
+        self.with_chord(s, |c, chord, stats| {
+            c.stage_stretches(p, t, chord, stats, radii)
+        })
+    }
+
+    /// Runs a collocated stage solve `f` with what the stages keep, counting the stages it
+    /// does not solve (they shoot); `None` at once while stages are not collocated.
+    fn with_chord<R>(
+        &self,
+        s: &Shooting<'_, M, NodalField<'_>>,
+        f: impl FnOnce(
+            &Collocation<'_, M, NodalField<'_>>,
+            &mut Option<Chord>,
+            &mut ChordStats,
+        ) -> Option<R>,
+    ) -> Option<R> {
         if !self.collocates() {
             return None;
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
         let mut kept = self.chord.borrow_mut();
         let (chord, stats) = &mut *kept;
-        let found = c.stage_stretches(p, t, chord, stats, radii);
+        let found = f(&c, chord, stats);
         if found.is_none() {
             stats.shot += 1;
         }

@@ -7,14 +7,22 @@ use crate::program::Program;
 use crate::shooting::uniform_grid;
 use hmem_physics::{Material, MaxwellBranch, NoField, Wrinkling};
 
-fn collocated(p: f64, tol: f64) -> (History, ChordStats) {
+/// One branch (fraction 0.5, relaxation time `tau`) under constant `p` to `end`, collocated
+/// with `integrator`: the history and the work of its collocated stages.
+fn collocated_run(
+    tau: f64,
+    p: f64,
+    end: f64,
+    tol: f64,
+    integrator: Integrator,
+) -> (History, ChordStats) {
     let m = Material::with_branches(vec![MaxwellBranch {
         fraction: 0.5,
-        relaxation_time: 1.0,
+        relaxation_time: tau,
     }])
     .unwrap();
     let spec = HistorySpec {
-        end: 40.0,
+        end,
         outputs: vec![],
         pressure: Program::constant(p),
         coupling: None,
@@ -28,11 +36,17 @@ fn collocated(p: f64, tol: f64) -> (History, ChordStats) {
         wrinkling: Wrinkling::Flagged,
         spec: &spec,
     };
-    let method = Adaptive::new(problem, tol, &grid).with_solver(Discretisation::Collocation);
+    let method = Adaptive::new(problem, tol, &grid)
+        .with_solver(Discretisation::Collocation)
+        .with_integrator(integrator);
     let h = method
         .run(&mut |_| std::ops::ControlFlow::Continue(()))
         .unwrap();
     (h, method.chord_stats())
+}
+
+fn collocated(p: f64, tol: f64) -> (History, ChordStats) {
+    collocated_run(1.0, p, 40.0, tol, Integrator::Automatic)
 }
 
 /// Away from the fold every stage is a chord iteration on a kept factorisation (a fresh
@@ -59,33 +73,7 @@ fn stages_are_chord_iterations_and_folds_follow_the_last() {
 /// t = 0 solves (the choice of the creep nodes) are collocated.
 #[test]
 fn the_stiff_method_shoots() {
-    let m = Material::with_branches(vec![MaxwellBranch {
-        fraction: 0.5,
-        relaxation_time: 1e-6,
-    }])
-    .unwrap();
-    let spec = HistorySpec {
-        end: 10.0,
-        outputs: vec![],
-        pressure: Program::constant(0.6),
-        coupling: None,
-        method: Method::Adaptive,
-    };
-    let grid = uniform_grid(21);
-    let problem = HistoryProblem {
-        prestretch: 1.0,
-        material: &m,
-        magnet: NoField,
-        wrinkling: Wrinkling::Flagged,
-        spec: &spec,
-    };
-    let method = Adaptive::new(problem, 1e-6, &grid)
-        .with_solver(Discretisation::Collocation)
-        .with_integrator(Integrator::Implicit);
-    let h = method
-        .run(&mut |_| std::ops::ControlFlow::Continue(()))
-        .unwrap();
-    let s = method.chord_stats();
+    let (h, s) = collocated_run(1e-6, 0.6, 10.0, 1e-6, Integrator::Implicit);
     eprintln!("{s:?}, {:?}", h.stats);
     assert!(h.stats.implicit_steps > 5, "{:?}", h.stats);
     assert!(h.stats.equilibria > 100, "{:?}", h.stats);
