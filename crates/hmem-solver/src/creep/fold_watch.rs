@@ -221,13 +221,12 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             state: Some(state),
         })))
     }
-}
 
-impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
     /// t_c as the fit of t(σ) through the falling margins, checked by the fold state a step
     /// before it (a tenth of `xtol` before): one more margin, which must be positive and
-    /// move the fit by less than `xtol`. `None` where the fit does not apply (fewer than two margins, a t_c outside
-    /// (t, t + span]) or the check fails: Brent's method on single steps then locates t_c.
+    /// move the fit by less than `xtol`. `None` where the fit does not apply (fewer than two
+    /// margins, a t_c outside (t, t + span]) or the check fails: Brent's method on single
+    /// steps then locates t_c.
     fn fitted(&mut self, span: f64, xtol: f64) -> Result<Option<Box<Instability>>, SolverError> {
         let (method, t) = (self.method, self.t);
         let Some(tc) = self
