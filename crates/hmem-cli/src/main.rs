@@ -459,8 +459,12 @@ fn describe(report: &Report) -> String {
 fn describe_history(h: &HistoryOutcome) -> String {
     let hist = &h.history;
     let work = format!(
-        "{} steps ({} rejected), {} equilibria, {} radial nodes",
-        hist.stats.steps, hist.stats.rejected, hist.stats.equilibria, hist.stats.radial_nodes
+        "{} steps ({} rejected), {} equilibria ({} collocated), {} radial nodes",
+        hist.stats.steps,
+        hist.stats.rejected,
+        hist.stats.equilibria,
+        hist.stats.collocated,
+        hist.stats.radial_nodes
     );
     match (&hist.instability, hist.final_point()) {
         (Some(Instability { state: Some(_), .. }), _) if h.initial.is_none() => format!(

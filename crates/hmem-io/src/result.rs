@@ -99,6 +99,8 @@ pub struct HistoryStatsSummary {
     pub steps: usize,
     pub rejected: usize,
     pub equilibria: usize,
+    /// Of the `equilibria`, those collocated (the others shot).
+    pub collocated: usize,
     pub radial_nodes: usize,
     /// Accepted steps of the stiff method (0 when the scene never tested stiff).
     pub implicit_steps: usize,
@@ -212,6 +214,7 @@ impl Summary {
                 steps: h.stats.steps,
                 rejected: h.stats.rejected,
                 equilibria: h.stats.equilibria,
+                collocated: h.stats.collocated,
                 radial_nodes: h.stats.radial_nodes,
                 implicit_steps: h.stats.implicit_steps,
                 linear_models: h.stats.linear_models,

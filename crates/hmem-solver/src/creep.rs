@@ -378,10 +378,14 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         stats: &mut HistoryStats,
     ) -> Result<Stage, SolverError> {
         stats.equilibria += 1;
-        self.with_shooting(t, nodes, xi, |m, _, s| {
+        let mut collocated = false;
+        let stage = self.with_shooting(t, nodes, xi, |m, _, s| {
             let p = self.problem.pressure(t);
             let (l0, stretch) = match self.collocated_stage(s, t, p, &nodes.radius) {
-                Some(found) => found,
+                Some(found) => {
+                    collocated = true;
+                    found
+                }
                 None => {
                     // Past the fold there is no stable state: the fold of this ξ by the
                     // extended system says so at once, where shooting would bracket.
@@ -426,7 +430,11 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                 rate,
                 stretch,
             })
-        })
+        });
+        if collocated {
+            stats.collocated += 1;
+        }
+        stage
     }
 
     /// The equilibrium at `t` on the output grid, its limit point and the least dissipation.

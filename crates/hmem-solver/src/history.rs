@@ -107,6 +107,10 @@ pub struct HistoryStats {
     pub steps: usize,
     pub rejected: usize,
     pub equilibria: usize,
+    /// Of the `equilibria`, those collocated; the others shot (all of them with `solver`
+    /// shooting, the stiff method's, and any collocation did not bring to the stable
+    /// branch).
+    pub collocated: usize,
     pub radial_nodes: usize,
     /// Accepted steps of the stiff method (extrapolated linearly implicit Euler), 0 for a
     /// scene that never tests stiff.

@@ -57,6 +57,7 @@ fn stages_are_chord_iterations_and_folds_follow_the_last() {
     let (h, s) = collocated(0.9, 1e-6);
     eprintln!("P = 0.9: {s:?}, {:?}", h.stats);
     assert_eq!(s.shot, 0, "{s:?}");
+    assert_eq!(h.stats.collocated, h.stats.equilibria, "{:?}", h.stats);
     assert_eq!(s.folds_shot, 0, "{s:?}");
     assert!(s.fresh <= 3, "{s:?}");
     assert!(s.folds_scanned <= 1, "{s:?}");
@@ -78,4 +79,5 @@ fn the_stiff_method_shoots() {
     assert!(h.stats.implicit_steps > 5, "{:?}", h.stats);
     assert!(h.stats.equilibria > 100, "{:?}", h.stats);
     assert!(s.stages + s.fresh <= 4 && s.folds_near == 0, "{s:?}");
+    assert!(h.stats.collocated <= 4, "{:?}", h.stats);
 }
