@@ -123,9 +123,8 @@ pub(crate) enum Integrator {
 const EXPLICIT_ERROR_ORDER: f64 = 5.0;
 
 /// The folds kept to predict the next one from (a line in t; a quadratic through three was
-/// measured no better, and worse where it overshot), and how far beyond the
-/// newest (in units of their span) the prediction is trusted: beyond, the newest fold is the
-/// start.
+/// measured no better, and worse where it overshot), and how far beyond the newest (in units
+/// of their span) the prediction is trusted: beyond, the newest fold is the start.
 const KEPT_FOLDS: usize = 2;
 const MAX_FOLD_EXTRAPOLATION: f64 = 3.0;
 
