@@ -122,6 +122,22 @@ fn first_degree(tol: f64) -> usize {
     ((-tol.log10()).ceil() as usize + 2).clamp(MIN_DEGREE, MAX_DEGREE)
 }
 
+/// The Lagrange weights at `t` of the polynomial through values at the distinct `times`
+/// (what a history's stages and folds are predicted with from the last ones solved).
+fn lagrange_weights(times: &[f64], t: f64) -> Vec<f64> {
+    (0..times.len())
+        .map(|i| {
+            let mut l = 1.0;
+            for (j, &tj) in times.iter().enumerate() {
+                if i != j {
+                    l *= (t - tj) / (times[i] - tj);
+                }
+            }
+            l
+        })
+        .collect()
+}
+
 /// The collocation solver for one membrane, internal field and tolerance.
 pub struct Collocation<'a, M: MagnetTerm, F: InternalState> {
     pub meridian: Meridian<'a, M, F>,

@@ -61,16 +61,10 @@ impl Chord {
                 pts.push(r);
             }
         }
-        let w = pts[0].1.len();
-        let mut out = vec![0.0; w];
-        for (i, (ti, ui)) in pts.iter().map(|p| (p.0, &p.1)).enumerate() {
-            let mut l = 1.0;
-            for (j, p) in pts.iter().enumerate() {
-                if i != j {
-                    l *= (t - p.0) / (ti - p.0);
-                }
-            }
-            for (o, x) in out.iter_mut().zip(ui) {
+        let times: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        let mut out = vec![0.0; pts[0].1.len()];
+        for (l, (_, u)) in lagrange_weights(&times, t).into_iter().zip(pts) {
+            for (o, x) in out.iter_mut().zip(u) {
                 *o += l * x;
             }
         }

@@ -49,18 +49,10 @@ impl FoldState {
         if kept.len() < 2 || !same || !(span > 0.0) || (t - newest_t).abs() > reach * span {
             return None;
         }
-        let weight = |i: usize| -> f64 {
-            let ti = kept[i].0;
-            kept.iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, (tj, _))| (t - tj) / (ti - tj))
-                .product()
-        };
+        let times: Vec<f64> = kept.iter().map(|k| k.0).collect();
         let mut u = vec![0.0; newest.u.len()];
         let mut p = 0.0;
-        for (i, (_, f)) in kept.iter().enumerate() {
-            let l = weight(i);
+        for (l, (_, f)) in lagrange_weights(&times, t).into_iter().zip(kept) {
             u.iter_mut().zip(&f.u).for_each(|(o, x)| *o += l * x);
             p += l * f.p;
         }
