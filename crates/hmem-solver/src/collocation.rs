@@ -138,6 +138,62 @@ fn lagrange_weights(times: &[f64], t: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The Jacobian of [`Collocation::residual`] written into `out` with its rows `stride` apart
+/// (the fold's bordered matrices hold it with a column beside it); `out` must be zero
+/// where the Jacobian is.
+fn jacobian_into(basis: &Basis, pts: &[Point], out: &mut [f64], stride: usize) {
+    let m = basis.len();
+    for j in 0..m {
+        let two_s = 2.0 * basis.s[j];
+        let drow = &basis.diff[j * m..(j + 1) * m];
+        // r' row: ∂/∂a (identity + 2s D − f0_a), ∂/∂b (−f0_b).
+        let row = &mut out[j * stride..j * stride + 2 * m];
+        for (x, d) in row[..m].iter_mut().zip(drow) {
+            *x = two_s * d;
+        }
+        row[j] += 1.0 - pts[j].f_a[0];
+        row[m + j] = -pts[j].f_b[0];
+        let row = &mut out[(m + j) * stride..(m + j) * stride + 2 * m];
+        if j == 0 {
+            row[m - 1] = 1.0;
+            continue;
+        }
+        for (x, d) in row[m..].iter_mut().zip(drow) {
+            *x = two_s * d;
+        }
+        row[m + j] += 1.0 - pts[j].f_b[1];
+        row[j] = -pts[j].f_a[1];
+    }
+}
+
+/// yᵀ J for the Jacobian of [`Collocation::residual`], without forming J (the rows of
+/// [`jacobian_into`] weighted by y).
+fn adjoint_product(basis: &Basis, pts: &[Point], y: &[f64]) -> Vec<f64> {
+    let m = basis.len();
+    let mut out = vec![0.0; 2 * m];
+    for j in 0..m {
+        let two_s = 2.0 * basis.s[j];
+        let drow = &basis.diff[j * m..(j + 1) * m];
+        let ya = y[j];
+        for (o, d) in out[..m].iter_mut().zip(drow) {
+            *o += ya * two_s * d;
+        }
+        out[j] += ya * (1.0 - pts[j].f_a[0]);
+        out[m + j] -= ya * pts[j].f_b[0];
+        let yb = y[m + j];
+        if j == 0 {
+            out[m - 1] += yb;
+            continue;
+        }
+        for (o, d) in out[m..].iter_mut().zip(drow) {
+            *o += yb * two_s * d;
+        }
+        out[m + j] += yb * (1.0 - pts[j].f_b[1]);
+        out[j] -= yb * pts[j].f_a[1];
+    }
+    out
+}
+
 /// The collocation solver for one membrane, internal field and tolerance.
 pub struct Collocation<'a, M: MagnetTerm, F: InternalState> {
     pub meridian: Meridian<'a, M, F>,
@@ -345,64 +401,8 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
     fn jacobian(&self, basis: &Basis, pts: &[Point]) -> Vec<f64> {
         let w = 2 * basis.len();
         let mut jac = vec![0.0; w * w];
-        Self::jacobian_into(basis, pts, &mut jac, w);
+        jacobian_into(basis, pts, &mut jac, w);
         jac
-    }
-
-    /// The Jacobian of [`Self::residual`] written into `out` with its rows `stride` apart
-    /// (the fold's bordered matrices hold it with a column beside it); `out` must be zero
-    /// where the Jacobian is.
-    fn jacobian_into(basis: &Basis, pts: &[Point], out: &mut [f64], stride: usize) {
-        let m = basis.len();
-        for j in 0..m {
-            let two_s = 2.0 * basis.s[j];
-            let drow = &basis.diff[j * m..(j + 1) * m];
-            // r' row: ∂/∂a (identity + 2s D − f0_a), ∂/∂b (−f0_b).
-            let row = &mut out[j * stride..j * stride + 2 * m];
-            for (x, d) in row[..m].iter_mut().zip(drow) {
-                *x = two_s * d;
-            }
-            row[j] += 1.0 - pts[j].f_a[0];
-            row[m + j] = -pts[j].f_b[0];
-            let row = &mut out[(m + j) * stride..(m + j) * stride + 2 * m];
-            if j == 0 {
-                row[m - 1] = 1.0;
-                continue;
-            }
-            for (x, d) in row[m..].iter_mut().zip(drow) {
-                *x = two_s * d;
-            }
-            row[m + j] += 1.0 - pts[j].f_b[1];
-            row[j] = -pts[j].f_a[1];
-        }
-    }
-
-    /// yᵀ J for the Jacobian of [`Self::residual`], without forming J (the rows of
-    /// [`Self::jacobian_into`] weighted by y).
-    fn adjoint_product(basis: &Basis, pts: &[Point], y: &[f64]) -> Vec<f64> {
-        let m = basis.len();
-        let mut out = vec![0.0; 2 * m];
-        for j in 0..m {
-            let two_s = 2.0 * basis.s[j];
-            let drow = &basis.diff[j * m..(j + 1) * m];
-            let ya = y[j];
-            for (o, d) in out[..m].iter_mut().zip(drow) {
-                *o += ya * two_s * d;
-            }
-            out[j] += ya * (1.0 - pts[j].f_a[0]);
-            out[m + j] -= ya * pts[j].f_b[0];
-            let yb = y[m + j];
-            if j == 0 {
-                out[m - 1] += yb;
-                continue;
-            }
-            for (o, d) in out[m..].iter_mut().zip(drow) {
-                *o += yb * two_s * d;
-            }
-            out[m + j] += yb * (1.0 - pts[j].f_b[1]);
-            out[j] -= yb * pts[j].f_a[1];
-        }
-        out
     }
 
     /// Newton at one degree from `u`; the solution, or `None` if it does not converge.

@@ -78,16 +78,10 @@ fn normalised(v: &[f64]) -> Vec<f64> {
 
 /// The row-major (w + 1)² matrix [J col; rowᵀ corner] for the Jacobian J of the residual at
 /// `pts` (w = 2(n + 1)).
-fn bordered<M: MagnetTerm, F: InternalState>(
-    basis: &Basis,
-    pts: &[Point],
-    col: &[f64],
-    row: &[f64],
-    corner: f64,
-) -> Vec<f64> {
+fn bordered(basis: &Basis, pts: &[Point], col: &[f64], row: &[f64], corner: f64) -> Vec<f64> {
     let w = 2 * basis.len();
     let mut out = vec![0.0; (w + 1) * (w + 1)];
-    Collocation::<M, F>::jacobian_into(basis, pts, &mut out, w + 1);
+    jacobian_into(basis, pts, &mut out, w + 1);
     for i in 0..w {
         out[i * (w + 1) + w] = col[i];
     }
@@ -146,7 +140,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         for _ in 0..MAX_ITERATIONS {
             self.count(|s| s.iterations += 1);
             let col = Self::pressure_column(&pts);
-            let lu = Lu::new(bordered::<M, F>(&basis, &pts, &col, &pole, 0.0), w + 1)?;
+            let lu = Lu::new(bordered(&basis, &pts, &col, &pole, 0.0), w + 1)?;
             let step: Vec<f64> = lu.solve(&res).into_iter().map(|x| -x).collect();
             let size = norm(&step);
             let r0 = norm(&res);
@@ -201,7 +195,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         tangent: &[f64],
     ) -> Option<(f64, Vec<f64>, Vec<f64>, Vec<f64>, f64, Lu)> {
         let w = 2 * basis.len();
-        let lu = Lu::new(bordered::<M, F>(basis, pts, border, tangent, 0.0), w + 1)?;
+        let lu = Lu::new(bordered(basis, pts, border, tangent, 0.0), w + 1)?;
         let e = last_unit(w);
         let x = lu.solve(&e);
         let y = lu.solve_transposed(&e);
@@ -215,10 +209,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         let shifted = |sign: f64| -> Option<(Vec<f64>, Vec<f64>)> {
             let us: Vec<f64> = u.iter().zip(v).map(|(u, v)| u + sign * h * v).collect();
             let ps = self.points_with(basis, &us, p, Some(pts), true)?;
-            Some((
-                Self::adjoint_product(basis, &ps, adj),
-                Self::pressure_column(&ps),
-            ))
+            Some((adjoint_product(basis, &ps, adj), Self::pressure_column(&ps)))
         };
         let (jp, cp) = shifted(1.0)?;
         let (jm, cm) = shifted(-1.0)?;
