@@ -7,6 +7,7 @@
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
 use crate::internal::unrelaxed_at;
+use crate::roots::brent_root;
 
 /// Estimated pressure at pole stretch `l0`.
 pub fn pressure<M: MagnetTerm>(m: &Membrane<M>, k: f64, l0: f64) -> f64 {
@@ -51,10 +52,10 @@ pub fn pole_stretch<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
 
 /// [`pole_stretch`] as coarse as a start Newton refines anyway wants it (collocation's cap,
 /// itself some per cent off the solution): the same scan, stopped at the first point whose
-/// estimate reaches `p`, and the crossing before it by the Illinois variant of regula falsi
-/// to 0.1 % of `p` (about 4 estimates where the full scan and bisection took 22). The
-/// estimate vanishes on the flat state λ = k, where the scan starts; as [`pole_stretch`],
-/// the scan's largest estimate if none reaches `p`.
+/// estimate reaches `p`, and the crossing before it by Brent's method to 0.1 % of `p` (a few
+/// estimates where the full scan and bisection took 22). The estimate vanishes on the flat
+/// state λ = k, where the scan starts; as [`pole_stretch`], the scan's largest estimate if
+/// none reaches `p`.
 pub fn pole_stretch_coarse<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f64 {
     let xi = unrelaxed_at(m, 1);
     let pressure = |l| pressure_with(m, &xi, k, l);
@@ -64,34 +65,17 @@ pub fn pole_stretch_coarse<M: MagnetTerm>(m: &Membrane<M>, k: f64, p: f64) -> f6
         let l = k * (1.0 + 0.2 * i as f64);
         let q = pressure(l);
         if q >= p {
-            let (mut a, mut fa, mut b, mut fb) = (prev, qprev - p, l, q - p);
-            let mut side = 0;
-            let mut c = b;
-            for _ in 0..8 {
-                c = b - fb * (b - a) / (fb - fa);
-                if !(c > a && c < b) {
-                    c = 0.5 * (a + b);
-                }
-                let fc = pressure(c) - p;
-                if fc.abs() <= 1e-3 * p {
-                    break;
-                }
-                // Illinois: halve the stale end's value when the same end moves twice.
-                if fc < 0.0 {
-                    (a, fa) = (c, fc);
-                    if side == -1 {
-                        fb *= 0.5;
-                    }
-                    side = -1;
-                } else {
-                    (b, fb) = (c, fc);
-                    if side == 1 {
-                        fa *= 0.5;
-                    }
-                    side = 1;
-                }
-            }
-            return c;
+            let crossing = brent_root(
+                |l| pressure(l) - p,
+                prev,
+                qprev - p,
+                l,
+                q - p,
+                0.0,
+                1e-3 * p,
+                8,
+            );
+            return crossing.map_or(l, |(c, _)| c);
         }
         if q > pbest {
             (best, pbest) = (l, q);
