@@ -746,7 +746,7 @@ impl<'s, 'a, M: MagnetTerm> HistoryMethod for AdaptiveRun<'s, 'a, M> {
             min_dissipation,
             first_row,
             control,
-            watch: FoldWatch::new(method.tol),
+            watch: FoldWatch::new(method.tol, method.problem.spec.end),
             stepper,
             failures: 0,
             stats,
@@ -850,6 +850,14 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
                 return self.reject_halved(attempt, e);
             }
             Err(e) => return Err(e),
+        };
+        // The explicit pair's error is judged against the tolerance of t_c's condition; the
+        // stiff method's estimate is relative to its noise floor where that is above the
+        // tolerance, and is not tightened.
+        let err = if matches!(self.stepper, Stepper::Explicit(_)) {
+            err * self.watch.condition()
+        } else {
+            err
         };
         if !StepController::accepts(err) {
             self.stats.rejected += 1;

@@ -140,7 +140,10 @@ fn collocated_histories_converge_with_the_tolerance() {
         .pole_height;
     let tc_ref = collocated(1.0, 40.0, 1e-10).instability.unwrap().time;
     assert!((tc_ref - 12.7467).abs() < 1e-3, "t_c = {tc_ref}");
-    for tol in [1e-4, 1e-6, 1e-8] {
+    // Every decade: t_c is 2.2 times as sensitive to the state as the limit pressure is
+    // (docs/model.md §6, "The condition of t_c"); with steps held to the tolerance alone it
+    // erred by 1.16 tolerances at 1e-7.
+    for tol in [1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
         let h = collocated(0.8, 10.0, tol)
             .final_point()
             .unwrap()

@@ -30,6 +30,10 @@ pub(super) struct FoldWatch {
     /// most [`FIT_POINTS`]; only since the last stop (a program's breakpoint would put a
     /// kink in t(σ)).
     falling: Vec<(f64, f64)>,
+    /// The end of the history: a fold predicted after it asks nothing of the steps.
+    end: f64,
+    /// The condition of t_c in the limit pressure at the last accepted state (at least 1).
+    condition: f64,
 }
 
 /// The accepted margins the fit of t(σ) goes through: a quartic in σ without its linear
@@ -54,12 +58,22 @@ pub(super) fn fold_within(e: &SolverError) -> bool {
 }
 
 impl FoldWatch {
-    pub fn new(tol: f64) -> Self {
+    pub fn new(tol: f64, end: f64) -> Self {
         Self {
             fold_at: None,
             close: tol.powf(2.0 / 3.0),
             falling: Vec::new(),
+            end,
+            condition: 1.0,
         }
+    }
+
+    /// How much more accurate than the tolerance the steps must be for t_c to be located
+    /// to it (docs/model.md §6, "The condition of t_c"): P_lim / (|dm/dt| t_c) for the
+    /// linear prediction t_c = t + m/|dm/dt| of a falling margin, where that lies within
+    /// the history; 1 otherwise, and at most [`MAX_CONDITION`].
+    pub fn condition(&self) -> f64 {
+        self.condition
     }
 
     /// A stop was passed: the margins before it are not fitted across it.
@@ -126,6 +140,7 @@ impl FoldWatch {
             self.fold_at = Some(t + size * before / (before - after));
             return true;
         }
+        self.condition = condition(t, tn, before, after, after + pressure, self.end);
         if after < before {
             if self.falling.last().is_none_or(|&(s, _)| s != t) {
                 self.falling.clear();
@@ -143,6 +158,28 @@ impl FoldWatch {
         }
         false
     }
+}
+
+/// The largest condition the steps are tightened by: the stage equilibria are solved to a
+/// tenth of the tolerance (`EQUILIBRIUM_TOL`), and a step's error held below theirs would
+/// measure their noise. Beyond it t_c errs by up to condition / 10 tolerances.
+const MAX_CONDITION: f64 = 1.0 / super::EQUILIBRIUM_TOL;
+
+/// The condition of t_c in the limit pressure over a step from (t, margin `before`) to
+/// (tn, `after`), the limit pressure at tn being `limit`: with the margin falling at the
+/// rate r, t_c ≈ tn + after/r, and a relative error ε of the limit pressure moves it by
+/// ε·limit/r, relatively ε·limit/(r t_c). 1 for a rising margin or a fold predicted after
+/// `end`.
+fn condition(t: f64, tn: f64, before: f64, after: f64, limit: f64, end: f64) -> f64 {
+    let rate = (before - after) / (tn - t);
+    if !(rate > 0.0 && after > 0.0) {
+        return 1.0;
+    }
+    let tc = tn + after / rate;
+    if !(tc <= end) {
+        return 1.0;
+    }
+    (limit.abs() / (rate * tc)).clamp(1.0, MAX_CONDITION)
 }
 
 /// How far before the fitted t_c (in units of its tolerance) the fold state is solved: the
@@ -401,8 +438,20 @@ mod tests {
     }
 
     #[test]
+    fn the_condition_of_t_c_is_that_of_the_linear_crossing() {
+        // A margin falling from 0.5 to 0.4 over [1, 2] under P = 1 crosses at t_c = 6: an
+        // error ε·1.4 of the limit pressure moves t_c by 14 ε, relatively 14/6 ε.
+        let k = condition(1.0, 2.0, 0.5, 0.4, 1.4, 40.0);
+        assert!((k - 1.4 / (0.1 * 6.0)).abs() < 1e-14, "{k}");
+        // A crossing after the end, a rising margin, and a large condition.
+        assert_eq!(condition(1.0, 2.0, 0.5, 0.4, 1.4, 5.0), 1.0);
+        assert_eq!(condition(1.0, 2.0, 0.4, 0.5, 1.5, 40.0), 1.0);
+        assert_eq!(condition(1.0, 2.0, 2e-4, 1e-4, 1.0001, 40.0), MAX_CONDITION);
+    }
+
+    #[test]
     fn margins_are_kept_while_they_fall_and_only_since_a_stop() {
-        let mut w = FoldWatch::new(1e-6);
+        let mut w = FoldWatch::new(1e-6, 40.0);
         assert!(!w.folded(0.0, 1.0, 1.0, 0.5, 0.4, 1.0));
         assert!(!w.folded(1.0, 1.0, 2.0, 0.4, 0.3, 1.0));
         assert_eq!(w.falling, vec![(0.0, 0.5), (1.0, 0.4), (2.0, 0.3)]);
