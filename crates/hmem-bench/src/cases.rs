@@ -77,7 +77,7 @@ fn creep_material() -> Result<Material> {
     }])?)
 }
 
-/// Every discretisation hmem has, in the order of its names (the scene's default first).
+/// Every discretisation hmem has, in the order of its names (shooting, the reference, first).
 pub fn discretisations() -> impl Iterator<Item = Discretisation> {
     Discretisation::NAMES
         .into_iter()
@@ -87,7 +87,7 @@ pub fn discretisations() -> impl Iterator<Item = Discretisation> {
 fn problem(p: f64, material: Material, magnet: Option<Magnet>, tol: f64) -> Problem {
     Problem {
         wrinkling: Default::default(),
-        solver: Discretisation::default(),
+        solver: Discretisation::Shooting,
         prestretch: 1.0,
         control: Control::Pressure(p),
         material,
@@ -221,7 +221,7 @@ pub fn creep(
     let reference = run(
         l.reference_tolerance,
         Method::Adaptive,
-        Discretisation::default(),
+        Discretisation::Shooting,
     )?;
     if !reference.is_finite() {
         bail!("{name}: the reference history does not report its quantity");
@@ -262,7 +262,7 @@ pub fn creep(
             QU2024,
             setting,
             log,
-            || run(1e-10, method, Discretisation::default()),
+            || run(1e-10, method, Discretisation::Shooting),
             scalar,
         );
     }
@@ -297,7 +297,7 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
     let reference = volumes(
         Method::Adaptive,
         l.reference_tolerance,
-        Discretisation::default(),
+        Discretisation::Shooting,
     )?;
     let corner = *reference.last().context("empty sweep")?;
     let mut case = new_case(
@@ -340,7 +340,7 @@ pub fn sweep_volumes(l: &Ladders, log: &mut dyn FnMut(&str)) -> Result<Case> {
                     radial_steps: m,
                 },
                 1e-10,
-                Discretisation::default(),
+                Discretisation::Shooting,
             )
         };
         timed(

@@ -333,10 +333,10 @@ fn wrinkling(name: Option<&str>) -> Result<Wrinkling, IoError> {
     })
 }
 
-/// The discretisation of a scene without the `solver` key: the faster one (docs/scene.md,
-/// `solver`), collocation, at t = 0 and in a history alike.
+/// The discretisation of a scene without the `solver` key: the library's default, the faster
+/// one (docs/scene.md, `solver`), at t = 0 and in a history alike.
 pub(crate) fn default_solver() -> Discretisation {
-    Discretisation::Collocation
+    Discretisation::default()
 }
 
 /// The discretisation of `solver` (by default [`default_solver`]).

@@ -45,11 +45,11 @@ pub use fold::FoldState;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Discretisation {
     /// Integration from the pole and Newton on the pole stretch (docs/model.md §4).
-    #[default]
     Shooting,
     /// Chebyshev collocation in s = R² with the unrelaxed energy: equilibria under either
     /// control, the limit point, a history's stages and folds; curves and relaxed wrinkles
-    /// shoot.
+    /// shoot. The default, being the faster (docs/scene.md, `solver`).
+    #[default]
     Collocation,
 }
 

@@ -4,8 +4,9 @@
 /// The numerical method of a history (and of the equilibria of a sweep).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Method {
-    /// hmem's default: Newton shooting with error control in R; for histories adaptive in
-    /// time and spectral in R ([`mod@crate::history`]).
+    /// hmem's default: Newton on the meridian equations in R (`Problem::solver`: collocation
+    /// or shooting); for histories adaptive in time and spectral in R
+    /// ([`mod@crate::history`]).
     Adaptive,
     /// The paper's procedure (its Fig. 4; `paper.rs`): secant shooting with RK4 on a
     /// fixed uniform grid of `radial_steps` intervals and, in a history, the improved Euler

@@ -5,8 +5,8 @@ use std::ops::ControlFlow;
 
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
 use hmem_solver::{
-    Control, HistorySpec, Job, Magnet, Method, Needs, Outcome, Problem, Program, Scalar,
-    SolverError,
+    Control, Discretisation, HistorySpec, Job, Magnet, Method, Needs, Outcome, Problem, Program,
+    Scalar, SolverError,
 };
 
 fn problem(p: f64, material: Material) -> Problem {
@@ -18,7 +18,7 @@ fn problem(p: f64, material: Material) -> Problem {
         tolerance: 1e-7,
         output_points: 41,
         wrinkling: Default::default(),
-        solver: Default::default(),
+        solver: Discretisation::Shooting,
     }
 }
 

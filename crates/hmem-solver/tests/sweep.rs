@@ -7,7 +7,7 @@ use hmem_solver::*;
 fn base(tol: f64) -> Problem {
     Problem {
         wrinkling: Default::default(),
-        solver: Default::default(),
+        solver: Discretisation::Shooting,
         prestretch: 1.0,
         control: Control::Pressure(0.5),
         material: Material::hyperelastic(),

@@ -2,12 +2,12 @@
 #![allow(dead_code)]
 
 use hmem_physics::{MagnetModel, Material, MaxwellBranch};
-use hmem_solver::{Control, HistorySpec, Magnet, Method, Problem, Program};
+use hmem_solver::{Control, Discretisation, HistorySpec, Magnet, Method, Problem, Program};
 
 pub fn hyper(k: f64, p: f64, tol: f64) -> Problem {
     Problem {
         wrinkling: Default::default(),
-        solver: Default::default(),
+        solver: Discretisation::Shooting,
         prestretch: k,
         control: Control::Pressure(p),
         material: Material::hyperelastic(),
