@@ -32,7 +32,7 @@ use std::cell::{Cell, RefCell};
 use hmem_physics::{MagnetTerm, Membrane, Stretch};
 
 use crate::collocation::{Chord, ChordStats, Collocation, Discretisation, FoldState};
-use crate::error::SolverError;
+use crate::error::{ErrorKind, SolverError};
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
 use crate::internal::{InternalState, unrelaxed_at};
 use crate::meridian::Meridian;
@@ -847,6 +847,15 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             Err(e) if fold_within(&e) => {
                 // A stage found no equilibrium: the fold lies within this step.
                 self.watch.no_equilibrium_within(t, attempt.size);
+                return self.reject_halved(attempt, e);
+            }
+            Err(e) if e.kind() == ErrorKind::NoTensionState => {
+                // A stage lost its tension state: the stage's ξ, extrapolated over a long
+                // step, may have left the branch (a late step of creep P = 0.941 across
+                // its fold found a compressed pole at pole stretch 2.49). Shorter steps
+                // tell that from a membrane that loses tension for good, which fails them
+                // all and ends the history with this cause (`reject_halved`). It predicts
+                // no fold: a search for one would bracket the loss of tension instead.
                 return self.reject_halved(attempt, e);
             }
             Err(e) => return Err(e),

@@ -214,6 +214,18 @@ fn hard_cases_settle() {
             h.instability.is_none(),
             "{solver:?}: P just below the long-time limit stays in equilibrium"
         );
+        // Just above it the fold comes late (t_c = 119.86), after steps long enough that a
+        // stage beyond the fold can land on a compressed pole (pole stretch 2.2-2.5): that
+        // step is shortened, and the history reaches its fold instead of ending in an error
+        // (collocated to t = 400 and shot to t = 4000, it did).
+        for end in [400.0, 4000.0] {
+            let (pr, sp) = creep(0.941, end, 1e-6);
+            let tc = run(&pr, &sp).instability.map(|i| i.time);
+            assert!(
+                tc.is_some_and(|t| (t - 119.8594).abs() < 1e-2),
+                "{solver:?} to {end}: {tc:?}"
+            );
+        }
         settles(&creep(1e-6, 40.0, 1e-6).0, &creep(1e-6, 40.0, 1e-6).1);
         let (mut pr, sp) = creep(0.9, 40.0, 1e-6);
         pr.prestretch = 1.5;
