@@ -860,13 +860,14 @@ impl<M: MagnetTerm> AdaptiveRun<'_, '_, M> {
             }
             Err(e) => return Err(e),
         };
-        // The explicit pair's error is judged against the tolerance of t_c's condition; the
-        // stiff method's estimate is relative to its noise floor where that is above the
-        // tolerance, and is not tightened.
-        let err = if matches!(self.stepper, Stepper::Explicit(_)) {
-            err * self.watch.condition()
-        } else {
-            err
+        // The error is judged against the tolerance divided by t_c's condition κ
+        // (docs/model.md §6, "The condition of t_c"). The stiff method's estimate is
+        // relative to the larger of the tolerance and its noise floor (h_lambda, relative to
+        // the tolerance): tightened, it is judged against the larger of tol/κ and that floor.
+        let kappa = self.watch.condition();
+        let err = match self.stepper {
+            Stepper::Explicit(_) => err * kappa,
+            Stepper::Implicit { .. } => err * h_lambda.max(1.0) / h_lambda.max(1.0 / kappa),
         };
         if !StepController::accepts(err) {
             self.stats.rejected += 1;
