@@ -46,7 +46,10 @@ pub fn invert<M: MagnetTerm>(
     if !(l2 > 0.0 && l2.is_finite() && a.is_finite() && b.is_finite()) {
         return None;
     }
-    let tension = a.hypot(b);
+    // |(A, B)| by the square root of the sum of squares, a fifth of the instructions of
+    // `hypot` (whose care against overflow and underflow the force resultants of a
+    // membrane, O(1) in units of the shear modulus, do not need), to within 2 ulp.
+    let tension = (a * a + b * b).sqrt();
     if !(tension > 0.0) {
         // Slack point (flat membrane without pre-stretch): the tangent is horizontal.
         return invert_tangent(m, l2, xi, 1.0, 0.0, 0.0, l1_guess);
