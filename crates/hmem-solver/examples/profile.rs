@@ -4,6 +4,7 @@
 //! cargo build --release -p hmem-solver --example profile
 //! valgrind --tool=callgrind target/release/examples/profile creep    # P = 0.9 to t* = 40, tol 1e-4
 //! valgrind --tool=callgrind target/release/examples/profile creep 1.0 collocation 1e-6
+//! valgrind --tool=callgrind target/release/examples/profile creep 0.9 collocation 1e-3 101
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium  # 100 × (P = 0.6, qu2024 κ = 0.1, tol 1e-6)
 //! valgrind --tool=callgrind target/release/examples/profile equilibrium yan2023 normal  # m = 0.1
 //! valgrind --tool=callgrind target/release/examples/profile wrinkled relaxed  # 100 × (P = 0.6, qu2024 κ = 1.3)
@@ -34,6 +35,7 @@ fn creep(
     p: f64,
     solver: Discretisation,
     tolerance: f64,
+    output_points: usize,
 ) -> Result<f64, Box<dyn std::error::Error>> {
     let problem = Problem {
         wrinkling: Default::default(),
@@ -46,7 +48,7 @@ fn creep(
         }])?,
         magnet: None,
         tolerance,
-        output_points: 21,
+        output_points,
     };
     let spec = HistorySpec {
         end: 40.0,
@@ -241,7 +243,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fibre,
     };
     let height = match which.as_str() {
-        // `creep [P [SOLVER [TOL]]]`: P = 0.9, shooting, 1e-4 by default.
+        // `creep [P [SOLVER [TOL [POINTS]]]]`: P = 0.9, shooting, 1e-4, 21 output points by
+        // default (the bench's history has 101).
         "creep" => {
             let p: f64 = args.get(1).map_or(Ok(0.9), |a| a.parse())?;
             let solver = match args.get(2) {
@@ -251,7 +254,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 None => Discretisation::Shooting,
             };
             let tol: f64 = args.get(3).map_or(Ok(1e-4), |a| a.parse())?;
-            creep(p, solver, tol)?
+            let points: usize = args.get(4).map_or(Ok(21), |a| a.parse())?;
+            creep(p, solver, tol, points)?
         }
         "equilibrium" => {
             let h = one_equilibrium(magnet, Wrinkling::Flagged, solver, tolerance, output_points)?;
