@@ -23,7 +23,7 @@ mod continuation;
 mod fold;
 mod lu;
 
-use std::cell::Cell;
+use std::cell::{Cell, Ref, RefCell};
 
 use hmem_physics::{MagnetTerm, Membrane, Stretch, Wrinkling};
 
@@ -199,6 +199,10 @@ pub struct Collocation<'a, M: MagnetTerm, F: InternalState> {
     pub meridian: Meridian<'a, M, F>,
     pub tol: f64,
     pub stats: Cell<CollocationStats>,
+    /// The internal field at the nodes of the last degree solved at (degree, node-major
+    /// values): fixed for this solver, and interpolated afresh it cost a fifth of every
+    /// residual of a creep history.
+    nodal_field: RefCell<Option<(usize, Vec<f64>)>>,
 }
 
 /// The local state at one node and the derivatives of the right-hand sides
@@ -233,7 +237,8 @@ impl Point {
 /// The local inversion at radius `radius` for (a, b) at pressure `p` and its linearisation:
 /// for x = (λ1, φ) solving F(x; A, B, λ2) = 0, dx = −J⁻¹ (F_A dA + F_B dB + F_λ2 dλ2) with
 /// λ2 = a, A = b, B = −P R a²/2 (as `meridian::linearise`, in the collocation unknowns).
-/// With `exact`, W's derivatives are evaluated afresh at the converged inversion.
+/// With `exact`, W's derivatives are evaluated afresh at the converged inversion; `xi` is
+/// the internal field at `radius`.
 #[allow(clippy::too_many_arguments)]
 fn point<M: MagnetTerm, F: InternalState>(
     mer: &Meridian<'_, M, F>,
@@ -241,11 +246,10 @@ fn point<M: MagnetTerm, F: InternalState>(
     a: f64,
     b: f64,
     p: f64,
-    xi: &mut [f64],
+    xi: &[f64],
     guess: f64,
     exact: bool,
 ) -> Option<Point> {
-    mer.field.at(radius, xi);
     let bb = -0.5 * p * radius * a * a;
     let mut loc = invert(mer.membrane, a, xi, b, bb, guess)?;
     if exact {
@@ -322,6 +326,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             meridian,
             tol,
             stats: Default::default(),
+            nodal_field: RefCell::default(),
         }
     }
 
@@ -360,7 +365,8 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
     ) -> Option<Vec<Point>> {
         self.count(|s| s.residuals += 1);
         let m = basis.len();
-        let mut xi = vec![1.0; self.meridian.field.len()];
+        let w = self.meridian.field.len();
+        let nodal = self.nodal_field(basis);
         let mut pts = Vec::with_capacity(m);
         for j in 0..m {
             let g = guess.map_or(u[j], |g| g[j].guess(u[j], u[m + j], p));
@@ -370,12 +376,28 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                 u[j],
                 u[m + j],
                 p,
-                &mut xi,
+                &nodal[j * w..(j + 1) * w],
                 g,
                 exact,
             )?);
         }
         Some(pts)
+    }
+
+    /// The internal field at the nodes of `basis`, node-major (interpolated once per degree).
+    fn nodal_field(&self, basis: &Basis) -> Ref<'_, [f64]> {
+        let w = self.meridian.field.len();
+        let current = matches!(&*self.nodal_field.borrow(), Some((n, _)) if *n == basis.n);
+        if !current {
+            let mut values = vec![1.0; w * basis.len()];
+            for (x, &radius) in values.chunks_exact_mut(w.max(1)).zip(&basis.radius) {
+                self.meridian.field.at(radius, &mut x[..w]);
+            }
+            *self.nodal_field.borrow_mut() = Some((basis.n, values));
+        }
+        Ref::map(self.nodal_field.borrow(), |f| {
+            f.as_ref().map_or(&[][..], |(_, v)| &v[..])
+        })
     }
 
     /// The collocation residual: rows 0..m are r' = λ1 cos φ at each node, row m the rim
