@@ -34,7 +34,7 @@ use hmem_physics::{MagnetTerm, Membrane, Stretch};
 use crate::collocation::{Chord, ChordStats, Collocation, Discretisation, FoldState};
 use crate::error::SolverError;
 use crate::history::{History, HistorySpec, HistoryStats, Instability};
-use crate::internal::{InternalState, unrelaxed_at};
+use crate::internal::unrelaxed_at;
 use crate::meridian::Meridian;
 use crate::number::Number;
 use crate::radial::{NodalField, Nodes, nodal_to_local, rate_to_nodal};
@@ -445,7 +445,7 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         l0: f64,
         near: Option<&LimitPoint>,
     ) -> Result<(Equilibrium, LimitPoint, f64), SolverError> {
-        self.with_shooting(t, nodes, xi, |m, field, s| {
+        self.with_shooting(t, nodes, xi, |_, _, s| {
             let p = self.problem.pressure(t);
             let eq = match self.collocated(s, t, p, self.grid) {
                 Some(eq) => eq,
@@ -456,16 +456,8 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
                 None => s.limit_point_tracked(near, Some(l0), &self.fold_jacobian)?,
             };
             self.last_fold.set(Some(limit));
-            // The least dissipation over the output grid, with ξ interpolated there.
-            let f = &eq.fields;
-            let mut xi_at = vec![1.0; self.problem.width()];
-            let min_d = (0..f.radius.len())
-                .map(|j| {
-                    field.at(f.radius[j], &mut xi_at);
-                    let st = Stretch::new(f.lambda1[j], f.lambda2[j], f.phi[j]);
-                    m.dissipation_rate(&st, &xi_at)
-                })
-                .fold(f64::INFINITY, f64::min);
+            // ξ on the output grid is the fields' own (interpolated there once).
+            let min_d = self.least_dissipation(t, &eq);
             Ok((eq, limit, min_d))
         })
     }
