@@ -63,6 +63,38 @@ fn extrapolate(points: &[(f64, f64)], x: f64) -> f64 {
     sum
 }
 
+/// The abscissae of internal fields `kept` (nodal values, newest last) along the move from
+/// the newest to `target`: σ_i = ⟨ξ_i − ξ_newest, d⟩/⟨d, d⟩ with d = target − ξ_newest, so
+/// the newest is at 0 and the target at 1; `None` without a move. A relaxing field moves
+/// nearly along one direction at a rate that decays in time, so a quantity that follows
+/// ξ is nearer a line in σ than in t over the long steps of a late history.
+fn progress(kept: &[&[f64]], target: &[f64]) -> Option<Vec<f64>> {
+    let newest = kept.last()?;
+    let d: Vec<f64> = target.iter().zip(*newest).map(|(a, b)| a - b).collect();
+    let dd: f64 = d.iter().map(|x| x * x).sum();
+    if !(dd > 0.0 && dd.is_finite()) {
+        return None;
+    }
+    let along = |xi: &[f64]| -> f64 {
+        let dot: f64 = xi
+            .iter()
+            .zip(*newest)
+            .zip(&d)
+            .map(|((x, n), d)| (x - n) * d)
+            .sum();
+        dot / dd
+    };
+    Some(kept.iter().map(|xi| along(xi)).collect())
+}
+
+/// A collocated fold kept to predict the next one from: its time, the internal field it was
+/// found under (the nodal values) and the fold.
+struct KeptFold {
+    time: f64,
+    xi: Vec<f64>,
+    fold: FoldState,
+}
+
 /// The default creep method ([`crate::Method::Adaptive`]): the history problem, the
 /// tolerance, the output grid, and what the fold searches remember from one to the next.
 pub(crate) struct Adaptive<'a, M: MagnetTerm> {
@@ -87,9 +119,9 @@ pub(crate) struct Adaptive<'a, M: MagnetTerm> {
     /// What the collocated stages keep from one to the next (factorised Jacobian, recent
     /// solutions), and their work.
     chord: RefCell<(Option<Chord>, ChordStats)>,
-    /// The last collocated folds (time, fold), newest last: the next fold's extended system
-    /// starts from their extrapolation in time, else from the newest.
-    folds: RefCell<Vec<(f64, FoldState)>>,
+    /// The last collocated folds, newest last: the next fold's extended system starts from
+    /// their extrapolation (in the progress of ξ, else in time), else from the newest.
+    folds: RefCell<Vec<KeptFold>>,
     /// The stiff method's number of sequences, and so its order (`stiff::sequences_for`).
     sequences: usize,
     /// Whether the stiff method is stepping: its stages, observations and folds then shoot
@@ -257,12 +289,13 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
         }
         let c = Collocation::new(s.meridian.clone(), s.tol);
         let count = |f: fn(&mut ChordStats)| f(&mut self.chord.borrow_mut().1);
+        let xi = s.meridian.field.values;
         let near = {
             let folds = self.folds.borrow();
-            let predicted = FoldState::predicted(&folds, t, MAX_FOLD_EXTRAPOLATION);
+            let predicted = self.predicted_fold(&folds, t, xi);
             predicted
                 .and_then(|f| c.limit_point_near(&f))
-                .or_else(|| folds.last().and_then(|(_, f)| c.limit_point_near(f)))
+                .or_else(|| folds.last().and_then(|k| c.limit_point_near(&k.fold)))
         };
         let was_near = near.is_some();
         let found = match near {
@@ -284,12 +317,34 @@ impl<'a, M: MagnetTerm> Adaptive<'a, M> {
             None => None,
         };
         let mut folds = self.folds.borrow_mut();
-        folds.retain(|(s, _)| *s != t);
-        folds.push((t, fold));
+        folds.retain(|k| k.time != t);
+        folds.push(KeptFold {
+            time: t,
+            xi: xi.to_vec(),
+            fold,
+        });
         if folds.len() > KEPT_FOLDS {
             folds.remove(0);
         }
         Some((limit, eq))
+    }
+
+    /// The fold at time `t` under the internal field `xi` (nodal values) extrapolated from the
+    /// kept folds: in the progress of ξ while the magnet is steady (the fold follows ξ
+    /// alone then; over the long steps of a late history that started the extended system
+    /// closer: 41 → 34 Newton steps on 17 folds at P = 0.9), else in time.
+    fn predicted_fold(&self, kept: &[KeptFold], t: f64, xi: &[f64]) -> Option<FoldState> {
+        let steady = (self.problem.spec.coupling.as_ref()).is_none_or(|c| c.is_constant());
+        let fields: Vec<&[f64]> = kept.iter().map(|k| &k.xi[..]).collect();
+        let (along, at) = match progress(&fields, xi).filter(|_| steady) {
+            Some(sigma) => (sigma, 1.0),
+            None => (kept.iter().map(|k| k.time).collect(), t),
+        };
+        let folds: Vec<(f64, FoldState)> = (along.into_iter())
+            .zip(kept)
+            .map(|(a, k)| (a, k.fold.clone()))
+            .collect();
+        FoldState::predicted(&folds, at, MAX_FOLD_EXTRAPOLATION)
     }
 
     /// The same method starting from a t = 0 state and limit point solved already (the

@@ -35,10 +35,10 @@ pub struct FoldState {
 }
 
 impl FoldState {
-    /// The fold at time `t` predicted from `kept` (time, fold) by the polynomial in t
-    /// through them (a creep history's fold moves smoothly with t), `None` across a change
-    /// of degree, with fewer than two folds, or when `t` lies more than `reach` of their
-    /// span beyond the newest.
+    /// The fold at `t` predicted from `kept` (abscissa, fold) by the polynomial through them
+    /// (a creep history's fold moves smoothly with time and with its internal field, which
+    /// the abscissae measure), `None` across a change of degree, with fewer than two folds,
+    /// or when `t` lies more than `reach` of their span beyond the newest.
     pub fn predicted(kept: &[(f64, FoldState)], t: f64, reach: f64) -> Option<FoldState> {
         let (newest_t, newest) = kept.last()?;
         let span = kept
