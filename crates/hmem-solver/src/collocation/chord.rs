@@ -9,11 +9,23 @@
 use super::*;
 
 /// What a history keeps from one stage equilibrium to the next: the degree, the last
-/// factorised Jacobian, and the last stages' solutions (time, u), newest last.
+/// factorised Jacobian, the last stages' solutions (time, u), newest last, and the last
+/// stage itself.
 pub(crate) struct Chord {
     basis: Basis,
     lu: Lu,
     recent: Vec<(f64, Vec<f64>)>,
+    last: Option<LastStage>,
+}
+
+/// The last stage a history solved, with what it was solved for: the explicit pair's last
+/// stage is the state it accepts, which the history then observes on the output grid.
+struct LastStage {
+    t: f64,
+    p: f64,
+    /// The internal field at the nodes.
+    xi: Vec<f64>,
+    sol: Solution,
 }
 
 /// Stages kept to extrapolate from (a quadratic in time).
@@ -30,7 +42,8 @@ const POOR_RATE: f64 = 0.1;
 /// Work counters of the stage equilibria of a history.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ChordStats {
-    /// Stages solved by the chord iteration.
+    /// Stage equilibria solved by the chord iteration (the observations of a history among
+    /// them).
     pub stages: usize,
     /// Chord iterations (each one residual and one solve with the kept factors).
     pub iterations: usize,
@@ -42,6 +55,9 @@ pub struct ChordStats {
     pub fresh: usize,
     /// Stages collocation did not solve (they shot).
     pub shot: usize,
+    /// Of the `stages`, observations of the last stage itself (same time, pressure and
+    /// internal field), which took its solution as it was, without an iteration.
+    pub repeated: usize,
     /// Folds by the extended system from the last fold, by its scan, and shot.
     pub folds_near: usize,
     pub folds_scanned: usize,
@@ -94,8 +110,20 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         stats: &mut ChordStats,
         grid: &[f64],
     ) -> Option<Equilibrium> {
+        let last = chord.as_ref().and_then(|ch| ch.last.as_ref());
+        if let Some(l) = last.filter(|l| self.is_stage(l, t, p)) {
+            stats.stages += 1;
+            stats.repeated += 1;
+            return self.state(&l.sol, p, grid);
+        }
         let sol = self.stage_solution(p, t, chord, stats)?;
         self.state(&sol, p, grid)
+    }
+
+    /// Whether `last` was solved for this very problem: the time, the pressure and the
+    /// internal field at its nodes to the bit.
+    fn is_stage(&self, last: &LastStage, t: f64, p: f64) -> bool {
+        last.t == t && last.p == p && *self.nodal_field(&last.sol.basis) == last.xi[..]
     }
 
     /// What a stage of a history needs of [`Self::stage_equilibrium`]: the pole stretch and
@@ -137,7 +165,16 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             let loc = invert(self.meridian.membrane, v[0], &xi, v[1], bb, guess)?;
             stretch.push(loc.stretch());
         }
-        Some((sol.u[0], stretch))
+        let l0 = sol.u[0];
+        if let Some(ch) = chord.as_mut() {
+            ch.last = Some(LastStage {
+                t,
+                p,
+                xi: self.nodal_field(&sol.basis).to_vec(),
+                sol,
+            });
+        }
+        Some((l0, stretch))
     }
 
     /// The converged solution of [`Self::stage_equilibrium`].
@@ -187,6 +224,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
             basis: sol.basis.clone(),
             lu,
             recent: chord.take().map(|c| c.recent).unwrap_or_default(),
+            last: None,
         };
         // Solutions of another degree do not predict this one's.
         kept.recent.retain(|r| r.1.len() == sol.u.len());
