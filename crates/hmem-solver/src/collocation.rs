@@ -774,9 +774,12 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         };
         let mut rec = Recorded::with_capacity(grid.len());
         let mut xi = vec![1.0; self.meridian.field.len()];
+        // The fields take ξ as interpolated here for the inversions.
+        let mut xi_grid = Vec::with_capacity(xi.len() * grid.len());
         for &radius in grid {
             let [z, a, b, l1] = clenshaw_many(&series, 2.0 * radius * radius - 1.0);
             self.meridian.field.at(radius, &mut xi);
+            xi_grid.extend_from_slice(&xi);
             let bb = -0.5 * p * radius * a * a;
             let loc = invert(self.meridian.membrane, a, &xi, b, bb, l1)?;
             rec.radius.push(radius);
@@ -790,8 +793,11 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
             pole_stretch: l0,
             pole_height,
             volume,
-            fields: Fields::from_recorded(&rec, pole_height)
-                .with_internal(self.meridian.membrane, self.meridian.field),
+            fields: Fields::from_recorded(&rec, pole_height).with_internal_values(
+                self.meridian.membrane,
+                &xi_grid,
+                xi.len(),
+            ),
         })
     }
 }

@@ -95,11 +95,34 @@ impl Fields {
     /// Fills the internal variables from the state the equilibrium was solved under, the
     /// fibre tilt where `membrane` shears the fibre, and the tension state.
     pub(crate) fn with_internal<M: MagnetTerm>(
-        mut self,
+        self,
         membrane: &Membrane<M>,
         state: &impl InternalState,
     ) -> Self {
-        let w = state.len();
+        self.with_internal_by(membrane, state.len(), |_, radius, at| state.at(radius, at))
+    }
+
+    /// [`Self::with_internal`] from the internal variables at the radii already, point-major
+    /// (`width` a point): what a solver that interpolated them for its inversions has.
+    pub(crate) fn with_internal_values<M: MagnetTerm>(
+        self,
+        membrane: &Membrane<M>,
+        values: &[f64],
+        width: usize,
+    ) -> Self {
+        self.with_internal_by(membrane, width, |j, _, at| {
+            at.copy_from_slice(&values[j * width..(j + 1) * width]);
+        })
+    }
+
+    /// [`Self::with_internal`] with the `w` internal variables of point j at `radius` from
+    /// `fill(j, radius, out)`.
+    fn with_internal_by<M: MagnetTerm>(
+        mut self,
+        membrane: &Membrane<M>,
+        w: usize,
+        fill: impl Fn(usize, f64, &mut [f64]),
+    ) -> Self {
         let mut at = vec![1.0; w];
         // One allocation per column (`vec![v; w]` clones without the capacity).
         self.xi = (0..w)
@@ -138,8 +161,7 @@ impl Fields {
             return self;
         }
         for j in 0..n {
-            let radius = self.radius[j];
-            state.at(radius, &mut at);
+            fill(j, self.radius[j], &mut at);
             for (column, &x) in self.xi.iter_mut().zip(&at) {
                 column.push(x);
             }
