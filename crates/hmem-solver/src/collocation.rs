@@ -363,11 +363,27 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
         guess: Option<&[Point]>,
         exact: bool,
     ) -> Option<Vec<Point>> {
+        let mut pts = Vec::with_capacity(basis.len());
+        self.points_into(basis, u, p, guess, exact, &mut pts)?;
+        Some(pts)
+    }
+
+    /// [`Self::points_with`] into `pts` (cleared first), so that an iteration can keep its
+    /// buffers: `None` if an inversion fails.
+    fn points_into(
+        &self,
+        basis: &Basis,
+        u: &[f64],
+        p: f64,
+        guess: Option<&[Point]>,
+        exact: bool,
+        pts: &mut Vec<Point>,
+    ) -> Option<()> {
         self.count(|s| s.residuals += 1);
         let m = basis.len();
         let w = self.meridian.field.len();
         let nodal = self.nodal_field(basis);
-        let mut pts = Vec::with_capacity(m);
+        pts.clear();
         for j in 0..m {
             let g = guess.map_or(u[j], |g| g[j].guess(u[j], u[m + j], p));
             pts.push(point(
@@ -381,7 +397,7 @@ impl<'a, M: MagnetTerm, F: InternalState> Collocation<'a, M, F> {
                 exact,
             )?);
         }
-        Some(pts)
+        Some(())
     }
 
     /// The internal field at the nodes of `basis`, node-major (interpolated once per degree).

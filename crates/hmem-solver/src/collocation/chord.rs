@@ -253,6 +253,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         // near this one's), a Newton step or two from the answer instead of four from a.
         let near = (ch.last.as_ref()).map(|l| &l.sol.points[..]);
         let mut pts = self.points(&ch.basis, &u, p, near.filter(|g| g.len() == u.len() / 2))?;
+        let mut spare = Vec::with_capacity(pts.len());
         let mut last: Option<f64> = None;
         let mut refactorised = false;
         let mut res = self.residual(&ch.basis, &u, &pts);
@@ -275,7 +276,9 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
                 continue;
             }
             u.iter_mut().zip(&step).for_each(|(u, d)| *u -= d);
-            pts = self.points(&ch.basis, &u, p, Some(&pts))?;
+            // The new states into the spare buffer, the old ones their guesses.
+            self.points_into(&ch.basis, &u, p, Some(&pts), false, &mut spare)?;
+            std::mem::swap(&mut pts, &mut spare);
             res = self.residual(&ch.basis, &u, &pts);
             // Before the stage has measured its own rate, the error after the step is only
             // known to be below the step (a rate carried from a converged stage says nothing
