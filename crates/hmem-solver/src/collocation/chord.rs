@@ -249,10 +249,7 @@ impl<M: MagnetTerm, F: InternalState> Collocation<'_, M, F> {
         // step: that must be below 1e-2 tol (the solution's own error is at most a tenth of
         // the tolerance, and the stages' tolerance a tenth of the history's).
         let bar = 1e-2 * self.tol;
-        // The inversions start from the last stage's linearised λ1 (its internal field is
-        // near this one's), a Newton step or two from the answer instead of four from a.
-        let near = (ch.last.as_ref()).map(|l| &l.sol.points[..]);
-        let mut pts = self.points(&ch.basis, &u, p, near.filter(|g| g.len() == u.len() / 2))?;
+        let mut pts = self.points(&ch.basis, &u, p, None)?;
         let mut spare = Vec::with_capacity(pts.len());
         let mut last: Option<f64> = None;
         let mut refactorised = false;
