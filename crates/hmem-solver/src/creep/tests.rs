@@ -50,8 +50,8 @@ fn collocated(p: f64, tol: f64) -> (History, ChordStats) {
 }
 
 /// Away from the fold every stage is a chord iteration on a kept factorisation (a fresh
-/// solve only at t = 0 and where the degree must grow), at most four iterations a stage
-/// (3.5 on average at 1e-6; an observation of the last stage itself takes none), and every
+/// solve only at t = 0 and where the degree must grow), at most four iterations a stage on
+/// average (3.5 at 1e-6; an observation of the last stage itself takes none), and every
 /// fold after the first comes from the last one by the extended system.
 #[test]
 fn stages_are_chord_iterations_and_folds_follow_the_last() {
